@@ -1,0 +1,159 @@
+#include "engine/core/forces.h"
+
+#include "engine/contact/evaluate.h"
+#include "engine/core/model.h"
+#include "engine/core/state.h"
+#include "engine/core/walls.h"
+
+namespace spreadlab {
+
+namespace {
+
+// Sphere-sphere contacts of row i of the neighbour list.
+void pair_row(const Model& m, State& s, size_t i, double width) {
+  NeighbourList& nb = s.nb;
+  const int ci = s.sphere_clump[i];
+  const ClumpType& ti = m.types[static_cast<size_t>(s.clump_type[ci])];
+  const double ri = s.sphere_radius[i];
+  const Vec3 pi = s.sphere_pos[i];
+  const double range = m.interaction_range;
+  for (uint32_t k = nb.start[i]; k < nb.start[i + 1]; ++k) {
+    const uint32_t j = nb.j[k];
+    const double rj = s.sphere_radius[j];
+    Vec3 d = pi - s.sphere_pos[j];
+    d.y = min_image(d.y, width);
+    const double dist2 = norm2(d), sum = ri + rj;
+    contact::History& h = nb.hist[k];
+    if (dist2 >= (sum + range) * (sum + range) || dist2 <= 0) {
+      if (nb.touching[k]) {
+        nb.f[k] = nb.ti[k] = nb.tj[k] = {};
+        nb.touching[k] = 0;
+      }
+      h = contact::History{};
+      continue;
+    }
+    const int cj = s.sphere_clump[j];
+    const ClumpType& tj = m.types[static_cast<size_t>(s.clump_type[cj])];
+    const double dist = std::sqrt(dist2);
+    contact::Geom g;
+    g.n = (1.0 / dist) * d;
+    g.overlap = sum - dist;
+    const Vec3 li = -(ri - 0.5 * g.overlap) * g.n;  // sphere i centre -> contact point
+    const Vec3 lj = (rj - 0.5 * g.overlap) * g.n;   // sphere j centre (image) -> contact point
+    const Vec3 vi = s.vel[ci] + cross(s.omega[ci], s.sphere_offset[i] + li);
+    const Vec3 vj = s.vel[cj] + cross(s.omega[cj], s.sphere_offset[j] + lj);
+    const Vec3 vr = vi - vj;
+    g.vn = dot(vr, g.n);
+    g.vt = vr - g.vn * g.n;
+    g.w_rel = s.omega[ci] - s.omega[cj];
+    g.Rstar = ri * rj / sum;
+    g.mstar = ti.mass * tj.mass / (ti.mass + tj.mass);
+    g.dt = m.stepping.dt;
+    Vec3 F, M;
+    if (contact::evaluate(m.law, m.pair(ti.material, tj.material), g, g.Rstar, h, F, M)) {
+      nb.f[k] = F;
+      nb.ti[k] = cross(li, F) + M;
+      nb.tj[k] = cross(lj, -F) - M;
+      nb.touching[k] = 1;
+    } else if (nb.touching[k]) {
+      nb.f[k] = nb.ti[k] = nb.tj[k] = {};
+      nb.touching[k] = 0;
+    }
+  }
+}
+
+// Wall contacts of sphere i, added to its force and torque; slots not hit are freed.
+void wall_sphere(const Model& m, State& s, size_t i, Vec3& F, Vec3& T) {
+  WallContact* slots = &s.wall_contacts[i * kWallSlots];
+  bool seen[kWallSlots] = {};
+  const int c = s.sphere_clump[i];
+  const ClumpType& ty = m.types[static_cast<size_t>(s.clump_type[c])];
+  const double r = s.sphere_radius[i];
+  for_wall_hits(m, s.blade, s.sphere_pos[i], r, m.interaction_range, [&](const WallHit& w) {
+    int slot = -1, free_slot = -1;
+    for (int q = 0; q < kWallSlots; ++q) {
+      if (slots[q].key == w.key) slot = q;
+      else if (slots[q].key == 0 && free_slot < 0 && !seen[q]) free_slot = q;
+    }
+    contact::History scratch;
+    contact::History& h = slot >= 0 ? slots[slot].hist : (free_slot >= 0 ? slots[free_slot].hist : scratch);
+    if (slot < 0 && free_slot >= 0) h = contact::History{};
+    contact::Geom g;
+    g.n = w.n;
+    g.overlap = w.overlap;
+    const Vec3 l = -(r - 0.5 * w.overlap) * w.n;
+    const Vec3 v = s.vel[c] + cross(s.omega[c], s.sphere_offset[i] + l) - w.wall_vel;
+    g.vn = dot(v, g.n);
+    g.vt = v - g.vn * g.n;
+    g.w_rel = s.omega[c];
+    g.Rstar = w.Rstar;
+    g.mstar = ty.mass;
+    g.dt = m.stepping.dt;
+    Vec3 f, mr;
+    const bool act = contact::evaluate(m.law, m.pair(ty.material, w.material), g, r, h, f, mr);
+    const int used = slot >= 0 ? slot : free_slot;
+    if (act) {
+      F += f;
+      T += cross(l, f) + mr;
+      if (used >= 0) {
+        slots[used].key = w.key;
+        seen[used] = true;
+      }
+    } else if (used >= 0 && h.bonded) {
+      slots[used].key = w.key;  // a bond or bridge still holds at negative overlap
+      seen[used] = true;
+    }
+  });
+  for (int q = 0; q < kWallSlots; ++q)
+    if (!seen[q]) slots[q] = WallContact{};
+}
+
+}  // namespace
+
+void compute_contacts(const Model& m, State& s) {
+  const size_t n = s.n_spheres();
+  const double width = m.domain.periodic_y ? m.domain.width : 0.0;
+  NeighbourList& nb = s.nb;
+#pragma omp parallel
+  {
+#pragma omp for schedule(dynamic, 128)
+    for (size_t i = 0; i < n; ++i) pair_row(m, s, i, width);
+    // gather: row entries (sphere is i) then transposed entries (sphere is j), fixed order
+#pragma omp for schedule(static)
+    for (size_t i = 0; i < n; ++i) {
+      Vec3 F, T;
+      for (uint32_t k = nb.start[i]; k < nb.start[i + 1]; ++k) {
+        if (!nb.touching[k]) continue;
+        F += nb.f[k];
+        T += nb.ti[k];
+      }
+      for (uint32_t q = nb.rev_start[i]; q < nb.rev_start[i + 1]; ++q) {
+        const uint32_t k = nb.rev_k[q];
+        if (!nb.touching[k]) continue;
+        F -= nb.f[k];
+        T += nb.tj[k];
+      }
+      wall_sphere(m, s, i, F, T);
+      s.sphere_force[i] = F;
+      s.sphere_torque[i] = T;
+    }
+  }
+}
+
+void reduce_to_clumps(const Model& m, State& s) {
+  const size_t nc = s.n_clumps();
+  const Vec3 g = m.stepping.gravity;
+#pragma omp parallel for schedule(static)
+  for (size_t c = 0; c < nc; ++c) {
+    const double mass = m.types[static_cast<size_t>(s.clump_type[c])].mass;
+    Vec3 F = mass * g, T;
+    for (int i = s.clump_first_sphere[c]; i < s.clump_first_sphere[c + 1]; ++i) {
+      F += s.sphere_force[i];
+      T += cross(s.sphere_offset[i], s.sphere_force[i]) + s.sphere_torque[i];
+    }
+    s.force[c] = F;
+    s.torque[c] = T;
+  }
+}
+
+}  // namespace spreadlab

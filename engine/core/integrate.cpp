@@ -1,0 +1,112 @@
+#include "engine/core/integrate.h"
+
+#include <cmath>
+
+#include "engine/core/model.h"
+#include "engine/core/state.h"
+
+namespace spreadlab {
+
+namespace {
+
+inline Vec3 omega_of(const Quat& q, const Vec3& L, const Vec3& I) {
+  const Vec3 lb = rotate_inv(q, L);
+  return rotate(q, Vec3{lb.x / I.x, lb.y / I.y, lb.z / I.z});
+}
+
+// Exact free rotation about body axis `axis` for time h, given body-frame momentum lb.
+inline void rotate_about(int axis, double h, const Vec3& I, Quat& q, Vec3& lb) {
+  const double w = (axis == 0 ? lb.x / I.x : axis == 1 ? lb.y / I.y : lb.z / I.z);
+  const double ang = w * h;
+  const double c = std::cos(ang), s = std::sin(ang);
+  // the body turns by +ang about the axis, so body components of L turn by -ang
+  Vec3 nl = lb;
+  if (axis == 0) {
+    nl.y = c * lb.y + s * lb.z;
+    nl.z = -s * lb.y + c * lb.z;
+  } else if (axis == 1) {
+    nl.z = c * lb.z + s * lb.x;
+    nl.x = -s * lb.z + c * lb.x;
+  } else {
+    nl.x = c * lb.x + s * lb.y;
+    nl.y = -s * lb.x + c * lb.y;
+  }
+  lb = nl;
+  const double hs = std::sin(0.5 * ang), hc = std::cos(0.5 * ang);
+  const Quat r = axis == 0 ? Quat{hc, hs, 0, 0} : axis == 1 ? Quat{hc, 0, hs, 0} : Quat{hc, 0, 0, hs};
+  q = q * r;
+}
+
+}  // namespace
+
+void update_omega(const Model& m, State& s) {
+  const size_t nc = s.n_clumps();
+#pragma omp parallel for schedule(static)
+  for (size_t c = 0; c < nc; ++c)
+    s.omega[c] = omega_of(s.quat[c], s.angmom[c], m.types[static_cast<size_t>(s.clump_type[c])].inertia);
+}
+
+void integrate_first_half(const Model& m, State& s) {
+  const double dt = m.stepping.dt, h = 0.5 * dt;
+  const double width = m.domain.periodic_y ? m.domain.width : 0.0;
+  const size_t nc = s.n_clumps();
+#pragma omp parallel for schedule(static)
+  for (size_t c = 0; c < nc; ++c) {
+    const ClumpType& t = m.types[static_cast<size_t>(s.clump_type[c])];
+    s.vel[c] += (h / t.mass) * s.force[c];
+    s.angmom[c] += h * s.torque[c];
+    Vec3 p = s.pos[c] + dt * s.vel[c];
+    if (width > 0) {
+      if (p.y < 0) p.y += width;
+      else if (p.y >= width) p.y -= width;
+    }
+    s.pos[c] = p;
+    const Vec3& I = t.inertia;
+    Quat q = s.quat[c];
+    if (I.x == I.y && I.y == I.z) {  // isotropic: one exact rotation about omega
+      const Vec3 w = (1.0 / I.x) * s.angmom[c];
+      const double wn = norm(w);
+      if (wn > 0) q = axis_angle((1.0 / wn) * w, wn * dt) * q;
+    } else {
+      Vec3 lb = rotate_inv(q, s.angmom[c]);
+      rotate_about(0, h, I, q, lb);
+      rotate_about(1, h, I, q, lb);
+      rotate_about(2, dt, I, q, lb);
+      rotate_about(1, h, I, q, lb);
+      rotate_about(0, h, I, q, lb);
+    }
+    q = normalized(q);
+    s.quat[c] = q;
+    s.omega[c] = omega_of(q, s.angmom[c], I);
+  }
+}
+
+void integrate_second_half(const Model& m, State& s) {
+  const double h = 0.5 * m.stepping.dt;
+  const size_t nc = s.n_clumps();
+#pragma omp parallel for schedule(static)
+  for (size_t c = 0; c < nc; ++c) {
+    const ClumpType& t = m.types[static_cast<size_t>(s.clump_type[c])];
+    s.vel[c] += (h / t.mass) * s.force[c];
+    s.angmom[c] += h * s.torque[c];
+    s.omega[c] = omega_of(s.quat[c], s.angmom[c], t.inertia);
+  }
+  s.time += m.stepping.dt;
+  ++s.step;
+}
+
+void update_spheres(const Model& m, State& s) {
+  const size_t nc = s.n_clumps();
+#pragma omp parallel for schedule(static)
+  for (size_t c = 0; c < nc; ++c) {
+    const ClumpTemplate& t = m.types[static_cast<size_t>(s.clump_type[c])].shape;
+    const int first = s.clump_first_sphere[c];
+    for (size_t k = 0; k < t.centres.size(); ++k) {
+      const Vec3 off = rotate(s.quat[c], t.centres[k]);
+      s.sphere_offset[first + k] = off;
+      s.sphere_pos[first + k] = s.pos[c] + off;
+    }
+  }
+}
+
+}  // namespace spreadlab

@@ -1,0 +1,24 @@
+// Time integration: velocity Verlet (kick-drift-kick) for translation and, for rotation, the
+// symplectic splitting of Dullweber, Leimkuhler & McLachlan (1997) for the free rigid body in
+// its principal frame: the world angular momentum is kicked by the torque, then the body is
+// rotated by the sequence of exact rotations about principal axes x(h/2) y(h/2) z(h) y(h/2)
+// x(h/2). Torque-free, |L| and L are conserved to round-off and the energy error stays bounded
+// (O(dt^2), no drift); spheres (isotropic inertia) rotate exactly.
+#pragma once
+
+namespace spreadlab {
+
+struct Model;
+struct State;
+
+// First half-kick with the current forces, drift of positions and orientations by dt, and the
+// angular velocities for the new orientation. Wraps y into [0, width) when periodic.
+void integrate_first_half(const Model& model, State& state);
+// Second half-kick with the new forces; updates the angular velocities; advances time.
+void integrate_second_half(const Model& model, State& state);
+// omega from angular momentum and orientation, for every clump (used after setup too).
+void update_omega(const Model& model, State& state);
+// Sphere world positions and offsets from the clump poses.
+void update_spheres(const Model& model, State& state);
+
+}  // namespace spreadlab

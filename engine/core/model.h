@@ -1,0 +1,102 @@
+// The Model: everything that stays constant while the simulation steps (MuJoCo's mjModel):
+// materials and their pair parameters, clump templates with mass properties, the geometry
+// (domain, walls, base, blade shape), the contact law and the time step. Stage functions take
+// (const Model&, State&). SI units throughout.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "engine/contact/law.h"
+#include "engine/core/clump_template.h"
+#include "engine/core/vec3.h"
+
+namespace spreadlab {
+
+struct Material {
+  std::string name = "steel";
+  double E = 2.1e9;          // Pa, Young's modulus (the simulation's, possibly scaled)
+  double nu = 0.3;           // -, Poisson's ratio
+  double rho = 7980;         // kg/m^3, density
+  double restitution = 0.64; // -, coefficient of restitution against this material
+  double friction = 0.5;     // -, sliding friction
+  double gamma = 0;          // J/m^2, surface energy (JKR)
+  double rolling_friction = 0; // -, rolling friction coefficient mu_r
+};
+
+// A body-frame template in use, with its material: mass properties per clump type.
+struct ClumpType {
+  ClumpTemplate shape;
+  int material = 0;
+  double mass = 0;           // kg
+  Vec3 inertia;              // kg m^2, principal moments
+};
+
+struct Plane {               // infinite plane; particles live on the side `normal` points to
+  Vec3 point, normal;
+  int material = 0;
+};
+
+struct CylinderBase {        // rough base: cylinders along y, centres x_first + k pitch, z_axis
+  bool enabled = false;
+  double x_first = 0, pitch = 45e-6, radius = 22.5e-6, z_axis = -22.5e-6;  // m
+  int count = 0;
+  int material = 0;
+};
+
+struct BladeShape {          // the blade: a box spanning all y; its pose lives in State::blade
+  bool enabled = false;
+  double thickness = 9e-4;   // m, along x (the front face pushes in +x)
+  double height = 2e-3;      // m, from the lower edge up
+  int material = 0;
+};
+
+struct Domain {
+  bool periodic_y = false;
+  double width = 0;          // m, y in [0, width) when periodic
+  double x_min = 0, x_max = 0;  // m, extent of the base (and end walls if set)
+};
+
+// Parameters the integrator and checks use.
+struct Stepping {
+  double dt = 1e-8;          // s
+  Vec3 gravity{0, 0, -9.81}; // m/s^2
+  double skin = 0;           // m, Verlet skin (0 = choose 0.4 x smallest radius)
+  double max_speed = 8.0;    // m/s, a clump faster than this is a blow-up (default 100 U)
+};
+
+struct Model {
+  std::vector<Material> materials;
+  std::vector<ClumpType> types;
+  Domain domain;
+  std::vector<Plane> planes;
+  CylinderBase base;
+  BladeShape blade;
+  Stepping stepping;
+  contact::Law law;
+  // pair_params[i * n + j] for materials i, j (symmetric), derived by finalize().
+  std::vector<contact::PairParams> pair_params;
+  double interaction_range = 0;  // m, largest separation at which a bond/bridge still acts
+  double liquid_volume = 0;      // m^3 per contact (capillary effect), copied into pair_params
+  double rolling_eta = 0.3;      // -, rolling viscous damping ratio (epsd)
+
+  const contact::PairParams& pair(int mi, int mj) const {
+    return pair_params[static_cast<size_t>(mi) * materials.size() + static_cast<size_t>(mj)];
+  }
+  double min_sphere_radius() const;
+  double max_sphere_radius() const;
+
+  // Derives pair parameters, type masses and inertias, the interaction range and the skin.
+  // Call after filling materials, types and law. Throws InputError on inconsistent input.
+  void finalize();
+};
+
+// Effective pair parameters for materials a and b (physics.md section 3); restitution,
+// friction, rolling friction: the mean of the two; gamma: sqrt(gamma_a gamma_b).
+contact::PairParams make_pair_params(const Material& a, const Material& b);
+
+// Rayleigh time T_R = pi R sqrt(rho/G) / (0.1631 nu + 0.8766), G = E / (2 (1 + nu)).
+double rayleigh_time(double radius, const Material& m);
+// The smallest Rayleigh time over all clump types (their smallest sphere, their material).
+double rayleigh_time(const Model& model);
+
+}  // namespace spreadlab

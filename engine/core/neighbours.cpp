@@ -1,0 +1,187 @@
+#include "engine/core/neighbours.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "engine/core/model.h"
+#include "engine/core/state.h"
+
+namespace spreadlab {
+
+namespace {
+
+// Uniform cell grid over the spheres' bounding box (y: the periodic width when periodic).
+struct Grid {
+  double lo[3], inv[3];
+  int n[3];
+  bool wrap_y;
+  double width;
+  std::vector<uint32_t> cell_start, items;  // counting-sorted sphere indices per cell
+
+  int coord(int axis, double v) const {
+    int c = static_cast<int>(std::floor((v - lo[axis]) * inv[axis]));
+    return std::clamp(c, 0, n[axis] - 1);
+  }
+  int cell_y(double y) const {
+    if (wrap_y) y -= width * std::floor(y / width);
+    return coord(1, y);
+  }
+  size_t index(int cx, int cy, int cz) const {
+    return (static_cast<size_t>(cz) * n[1] + cy) * n[0] + cx;
+  }
+};
+
+Grid make_grid(const State& s, double cell, double width, size_t ncells_cap) {
+  Grid g;
+  g.wrap_y = width > 0;
+  g.width = width;
+  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+  for (const Vec3& p : s.sphere_pos)
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], p[a]);
+      hi[a] = std::max(hi[a], p[a]);
+    }
+  if (g.wrap_y) {
+    lo[1] = 0;
+    hi[1] = width;
+  }
+  for (;;) {
+    size_t total = 1;
+    for (int a = 0; a < 3; ++a) {
+      g.lo[a] = lo[a];
+      int n;
+      if (a == 1 && g.wrap_y) {
+        n = static_cast<int>(std::floor(width / cell));
+        if (n < 3) n = 1;  // a 3-cell periodic stencil needs >= 3 distinct cells
+        g.inv[a] = n / width;
+      } else {
+        n = static_cast<int>(std::floor((hi[a] - lo[a]) / cell)) + 1;
+        g.inv[a] = 1.0 / cell;
+      }
+      g.n[a] = n;
+      total *= static_cast<size_t>(n);
+    }
+    if (total <= ncells_cap) break;
+    cell *= 1.5;  // a few runaway spheres must not blow up the grid
+  }
+  const size_t ncell = static_cast<size_t>(g.n[0]) * g.n[1] * g.n[2];
+  std::vector<uint32_t> cid(s.n_spheres());
+  g.cell_start.assign(ncell + 1, 0);
+  for (size_t i = 0; i < s.n_spheres(); ++i) {
+    const Vec3& p = s.sphere_pos[i];
+    cid[i] = static_cast<uint32_t>(g.index(g.coord(0, p.x), g.cell_y(p.y), g.coord(2, p.z)));
+    ++g.cell_start[cid[i] + 1];
+  }
+  for (size_t c = 0; c < ncell; ++c) g.cell_start[c + 1] += g.cell_start[c];
+  g.items.resize(s.n_spheres());
+  std::vector<uint32_t> fill(g.cell_start.begin(), g.cell_start.end() - 1);
+  for (size_t i = 0; i < s.n_spheres(); ++i) g.items[fill[cid[i]]++] = static_cast<uint32_t>(i);
+  return g;
+}
+
+// Calls f(j) for every sphere j > i of another clump within the cutoff of i.
+template <class F>
+void for_candidates(const Grid& g, const State& s, double extra, double width, size_t i, F&& f) {
+  const Vec3& p = s.sphere_pos[i];
+  const double ri = s.sphere_radius[i];
+  const int ci = s.sphere_clump[i];
+  const int cx = g.coord(0, p.x), cy = g.cell_y(p.y), cz = g.coord(2, p.z);
+  const int ylo = g.n[1] == 1 ? 0 : -1, yhi = g.n[1] == 1 ? 0 : 1;
+  for (int dz = -1; dz <= 1; ++dz) {
+    const int z = cz + dz;
+    if (z < 0 || z >= g.n[2]) continue;
+    for (int dy = ylo; dy <= yhi; ++dy) {
+      int y = cy + dy;
+      if (g.wrap_y) {
+        y = (y + g.n[1]) % g.n[1];
+      } else if (y < 0 || y >= g.n[1]) {
+        continue;
+      }
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int x = cx + dx;
+        if (x < 0 || x >= g.n[0]) continue;
+        const size_t c = g.index(x, y, z);
+        for (uint32_t k = g.cell_start[c]; k < g.cell_start[c + 1]; ++k) {
+          const uint32_t j = g.items[k];
+          if (j <= i || s.sphere_clump[j] == ci) continue;
+          Vec3 d = p - s.sphere_pos[j];
+          d.y = min_image(d.y, width);
+          const double cut = ri + s.sphere_radius[j] + extra;
+          if (norm2(d) < cut * cut) f(j);
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+
+bool update_neighbours(const Model& model, State& s, bool force_rebuild) {
+  NeighbourList& nb = s.nb;
+  const size_t n = s.n_spheres();
+  const double skin = model.stepping.skin;
+  const double width = model.domain.periodic_y ? model.domain.width : 0.0;
+  if (!force_rebuild && nb.valid && nb.ref_pos.size() == n) {
+    double max2 = 0;
+#pragma omp parallel for reduction(max : max2) schedule(static)
+    for (size_t i = 0; i < n; ++i) {
+      Vec3 d = s.sphere_pos[i] - nb.ref_pos[i];
+      d.y = min_image(d.y, width);
+      max2 = std::max(max2, norm2(d));
+    }
+    if (max2 <= 0.25 * skin * skin) return false;
+  }
+
+  double rmax = 0;
+  for (double r : s.sphere_radius) rmax = std::max(rmax, r);
+  const double extra = model.interaction_range + skin;
+  const Grid g = make_grid(s, 2 * rmax + extra, width, 8 * n + 64);
+
+  // pass 1: row lengths
+  std::vector<uint32_t> start(n + 1, 0);
+#pragma omp parallel for schedule(dynamic, 256)
+  for (size_t i = 0; i < n; ++i) {
+    uint32_t cnt = 0;
+    for_candidates(g, s, extra, width, i, [&](uint32_t) { ++cnt; });
+    start[i + 1] = cnt;
+  }
+  for (size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+  // pass 2: fill, sort each row, carry the history over from the old row (both sorted by j)
+  std::vector<uint32_t> jj(start[n]);
+  std::vector<contact::History> hist(start[n]);
+  const bool have_old = nb.valid && nb.start.size() == n + 1;
+#pragma omp parallel for schedule(dynamic, 256)
+  for (size_t i = 0; i < n; ++i) {
+    uint32_t w = start[i];
+    for_candidates(g, s, extra, width, i, [&](uint32_t j) { jj[w++] = j; });
+    std::sort(jj.begin() + start[i], jj.begin() + start[i + 1]);
+    if (!have_old) continue;
+    uint32_t o = nb.start[i];
+    const uint32_t oe = nb.start[i + 1];
+    for (uint32_t k = start[i]; k < start[i + 1] && o < oe; ++k) {
+      while (o < oe && nb.j[o] < jj[k]) ++o;
+      if (o < oe && nb.j[o] == jj[k]) hist[k] = nb.hist[o];
+    }
+  }
+  nb.start = std::move(start);
+  nb.j = std::move(jj);
+  nb.hist = std::move(hist);
+  const size_t m = nb.j.size();
+  nb.f.assign(m, {});
+  nb.ti.assign(m, {});
+  nb.tj.assign(m, {});
+  nb.touching.assign(m, 0);
+  // transposed index, entries in increasing k for every sphere (fixed gather order)
+  nb.rev_start.assign(n + 1, 0);
+  for (size_t k = 0; k < m; ++k) ++nb.rev_start[nb.j[k] + 1];
+  for (size_t i = 0; i < n; ++i) nb.rev_start[i + 1] += nb.rev_start[i];
+  nb.rev_k.resize(m);
+  std::vector<uint32_t> fill(nb.rev_start.begin(), nb.rev_start.end() - 1);
+  for (size_t k = 0; k < m; ++k) nb.rev_k[fill[nb.j[k]]++] = static_cast<uint32_t>(k);
+  nb.ref_pos = s.sphere_pos;
+  nb.valid = true;
+  ++nb.builds;
+  return true;
+}
+
+}  // namespace spreadlab

@@ -1,0 +1,46 @@
+// Neighbour search: a cell grid with a Verlet skin (rebuilt when a sphere has moved more than
+// half the skin), periodic in y when the domain is. A half list in CSR form: row i holds the
+// spheres j > i of OTHER clumps within R_i + R_j + range + skin, sorted by j. The contact
+// history lives beside each entry and is carried over on rebuild by merging sorted rows.
+// A transposed index (rev) lets the force stage gather per-pair forces onto spheres in a fixed
+// order, so results do not depend on the thread count.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "engine/contact/law.h"
+#include "engine/core/vec3.h"
+
+namespace spreadlab {
+
+struct Model;
+struct State;
+
+struct NeighbourList {
+  std::vector<uint32_t> start;       // size n_spheres + 1: row i is [start[i], start[i+1])
+  std::vector<uint32_t> j;           // partner sphere of each entry
+  std::vector<contact::History> hist;  // contact history of each entry
+  // per-entry outputs of compute_contacts: force on i (N), torque on i and on j about their
+  // sphere centres (N m); zero when the pair does not touch
+  std::vector<Vec3> f, ti, tj;
+  std::vector<uint8_t> touching;     // 1 when the pair exerted a force this step
+  // transposed index: entries k with j[k] == s are rev_k[rev_start[s] .. rev_start[s+1])
+  std::vector<uint32_t> rev_start, rev_k;
+  std::vector<Vec3> ref_pos;         // m, sphere positions at the last build
+  int64_t builds = 0;                // number of builds so far
+  bool valid = false;
+
+  size_t size() const { return j.size(); }
+};
+
+// Rebuilds the list if needed (first call, or a sphere moved more than skin/2). Returns true
+// when it rebuilt.
+bool update_neighbours(const Model& model, State& state, bool force_rebuild = false);
+
+// Minimum-image y difference for a periodic domain of width w (w <= 0: not periodic).
+inline double min_image(double dy, double w) {
+  if (w <= 0) return dy;
+  return dy - w * std::nearbyint(dy / w);
+}
+
+}  // namespace spreadlab

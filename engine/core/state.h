@@ -1,0 +1,66 @@
+// The State: everything that changes while stepping (MuJoCo's mjData), as a structure of
+// arrays. Each array names its unit and the stage of World::step() that writes it:
+//   move_geometry -> update_spheres -> update_neighbours -> compute_contacts -> reduce_to_clumps
+//   -> integrate (the second half-kick) -> check_state.
+// Spheres are stored clump by clump: the spheres of clump c are
+// [clump_first_sphere[c], clump_first_sphere[c+1]).
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "engine/contact/law.h"
+#include "engine/core/neighbours.h"
+#include "engine/core/vec3.h"
+
+namespace spreadlab {
+
+struct BladeState {          // written by move_geometry (and by commands between steps)
+  double x_front = 0;        // m, x of the front (pushing) face
+  double z_edge = 0;         // m, height of the lower edge above the base tops (z = 0)
+  double speed = 0;          // m/s, current velocity in +x
+  double target_z_edge = 0;  // m, the edge moves towards this height at lift_speed
+  double lift_speed = 0.08;  // m/s, vertical speed while moving to target_z_edge
+  double vz = 0;             // m/s, current vertical velocity (for contact kinematics)
+};
+
+// Wall-contact history of one sphere: a few slots keyed by wall (and cylinder index).
+inline constexpr int kWallSlots = 4;
+struct WallContact {
+  uint32_t key = 0;          // 0 = free slot; else (wall id << 24 | sub index) + 1
+  contact::History hist;
+};
+
+struct State {
+  double time = 0;           // s, simulated time (integrate)
+  int64_t step = 0;          // steps taken (integrate)
+
+  // --- clumps (size n_clumps) ---
+  std::vector<int> clump_type;          // index into Model::types (setup)
+  std::vector<int> clump_first_sphere;  // size n_clumps + 1 (setup)
+  std::vector<Vec3> pos;                // m, centre of mass (integrate)
+  std::vector<Quat> quat;               // body(principal)->world rotation (integrate)
+  std::vector<Vec3> vel;                // m/s (integrate)
+  std::vector<Vec3> angmom;             // kg m^2/s, angular momentum, world frame (integrate)
+  std::vector<Vec3> omega;              // rad/s, angular velocity, world frame (integrate)
+  std::vector<Vec3> force;              // N, total force incl. gravity (reduce_to_clumps)
+  std::vector<Vec3> torque;             // N m, about the centre of mass (reduce_to_clumps)
+
+  // --- spheres (size n_spheres) ---
+  std::vector<int> sphere_clump;        // owning clump (setup)
+  std::vector<double> sphere_radius;    // m (setup)
+  std::vector<Vec3> sphere_pos;         // m, world centre; y NOT wrapped (update_spheres)
+  std::vector<Vec3> sphere_offset;      // m, centre - clump centre of mass (update_spheres)
+  std::vector<Vec3> sphere_force;       // N, contact force (compute_contacts)
+  std::vector<Vec3> sphere_torque;      // N m, contact torque about the sphere centre (compute_contacts)
+  std::vector<WallContact> wall_contacts;  // n_spheres * kWallSlots (compute_contacts)
+
+  // --- sphere-sphere contacts: Verlet list with history (update_neighbours, compute_contacts)
+  NeighbourList nb;
+
+  BladeState blade;          // (move_geometry)
+
+  size_t n_clumps() const { return pos.size(); }
+  size_t n_spheres() const { return sphere_pos.size(); }
+};
+
+}  // namespace spreadlab

@@ -1,0 +1,67 @@
+// Small fixed-size vector and quaternion maths used in the hot loops (header-only, inlined).
+// Double precision throughout: overlaps are ~1e-4 of a radius, so float would lose the
+// contact force; and bit-identical results need one evaluation order everywhere.
+#pragma once
+#include <cmath>
+
+namespace spreadlab {
+
+struct Vec3 {
+  double x = 0, y = 0, z = 0;
+  constexpr Vec3() = default;
+  constexpr Vec3(double x_, double y_, double z_) : x(x_), y(y_), z(z_) {}
+  constexpr Vec3& operator+=(const Vec3& o) { x += o.x; y += o.y; z += o.z; return *this; }
+  constexpr Vec3& operator-=(const Vec3& o) { x -= o.x; y -= o.y; z -= o.z; return *this; }
+  constexpr Vec3& operator*=(double s) { x *= s; y *= s; z *= s; return *this; }
+  constexpr double operator[](int i) const { return i == 0 ? x : (i == 1 ? y : z); }
+};
+
+constexpr Vec3 operator+(Vec3 a, const Vec3& b) { return a += b; }
+constexpr Vec3 operator-(Vec3 a, const Vec3& b) { return a -= b; }
+constexpr Vec3 operator-(const Vec3& a) { return {-a.x, -a.y, -a.z}; }
+constexpr Vec3 operator*(Vec3 a, double s) { return a *= s; }
+constexpr Vec3 operator*(double s, Vec3 a) { return a *= s; }
+constexpr double dot(const Vec3& a, const Vec3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+constexpr Vec3 cross(const Vec3& a, const Vec3& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+inline double norm(const Vec3& a) { return std::sqrt(dot(a, a)); }
+constexpr double norm2(const Vec3& a) { return dot(a, a); }
+
+// Unit quaternion (w, x, y, z) rotating body-frame vectors into the world frame.
+struct Quat {
+  double w = 1, x = 0, y = 0, z = 0;
+};
+
+constexpr Quat operator*(const Quat& a, const Quat& b) {
+  return {a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z,
+          a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
+          a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
+          a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
+}
+
+inline Quat normalized(const Quat& q) {
+  const double s = 1.0 / std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
+  return {q.w * s, q.x * s, q.y * s, q.z * s};
+}
+
+// Rotation of angle `angle` (rad) about unit axis `axis`.
+inline Quat axis_angle(const Vec3& axis, double angle) {
+  const double h = 0.5 * angle, s = std::sin(h);
+  return {std::cos(h), axis.x * s, axis.y * s, axis.z * s};
+}
+
+// Rotate v by q: world = R(q) * body.
+constexpr Vec3 rotate(const Quat& q, const Vec3& v) {
+  // t = 2 q_vec x v; v' = v + w t + q_vec x t
+  const Vec3 u{q.x, q.y, q.z};
+  const Vec3 t = 2.0 * cross(u, v);
+  return v + q.w * t + cross(u, t);
+}
+
+// Inverse rotation: body = R(q)^T * world.
+constexpr Vec3 rotate_inv(const Quat& q, const Vec3& v) {
+  return rotate(Quat{q.w, -q.x, -q.y, -q.z}, v);
+}
+
+}  // namespace spreadlab

@@ -1,0 +1,82 @@
+// Walls: planes, the analytic rough base (an infinite row of cylinders along y, nearest ones
+// found from x in O(1), no mesh) and the blade box with a prescribed velocity. Walls have
+// infinite mass. Each query lists the wall contacts a sphere may have, with the data the
+// contact law needs; compute_contacts evaluates them.
+#pragma once
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+#include "engine/core/model.h"
+#include "engine/core/state.h"
+#include "engine/core/vec3.h"
+
+namespace spreadlab {
+
+// Wall ids in WallContact keys.
+inline constexpr uint32_t kWallBase = 0, kWallBlade = 1, kWallPlane0 = 2;
+
+struct WallHit {
+  uint32_t key;     // (id << 24 | sub) + 1
+  Vec3 n;           // unit normal from the wall to the sphere centre
+  double overlap;   // m (> 0 compressed)
+  double Rstar;     // m, effective radius of the sphere-wall contact
+  Vec3 wall_vel;    // m/s, velocity of the wall at the contact
+  int material;
+};
+
+inline uint32_t wall_key(uint32_t id, uint32_t sub) { return ((id << 24) | (sub & 0xFFFFFFu)) + 1u; }
+
+// Calls f(WallHit) for every wall within `range` of touching the sphere (centre p, radius r).
+template <class F>
+void for_wall_hits(const Model& m, const BladeState& blade, const Vec3& p, double r, double range,
+                   F&& f) {
+  const double reach = r + range;
+  // the rough base: the two cylinders either side of x (no more can touch, as pitch >= 2 Rc)
+  const CylinderBase& b = m.base;
+  if (b.enabled && b.count > 0) {
+    const long k0 = static_cast<long>(std::floor((p.x - b.x_first) / b.pitch));
+    for (long k = k0; k <= k0 + 1; ++k) {
+      if (k < 0 || k >= b.count) continue;
+      const double dx = p.x - (b.x_first + k * b.pitch), dz = p.z - b.z_axis;
+      const double d = std::sqrt(dx * dx + dz * dz);
+      if (d >= reach + b.radius || d <= 0) continue;
+      // sphere on cylinder: principal radii r Rc/(r+Rc) (across) and r (along the axis);
+      // Hertz for the elliptical contact with the geometric mean (Johnson 1985, sec. 4.2)
+      const double Rs = std::sqrt(r * b.radius / (r + b.radius) * r);
+      f(WallHit{wall_key(kWallBase, static_cast<uint32_t>(k)), {dx / d, 0, dz / d},
+                r + b.radius - d, Rs, {}, b.material});
+    }
+  }
+  // the blade: a box x in [x_front - thickness, x_front], z in [z_edge, z_edge + height]
+  if (m.blade.enabled) {
+    const double x0 = blade.x_front - m.blade.thickness, x1 = blade.x_front;
+    const double z0 = blade.z_edge, z1 = blade.z_edge + m.blade.height;
+    const double cx = std::clamp(p.x, x0, x1), cz = std::clamp(p.z, z0, z1);
+    const double dx = p.x - cx, dz = p.z - cz;
+    const double d2 = dx * dx + dz * dz;
+    const Vec3 wv{blade.speed, 0, blade.vz};
+    if (d2 > 0) {
+      if (d2 < reach * reach) {
+        const double d = std::sqrt(d2);
+        f(WallHit{wall_key(kWallBlade, 0), {dx / d, 0, dz / d}, r - d, r, wv, m.blade.material});
+      }
+    } else {  // centre inside the blade (only after a violent event): push out the nearest face
+      const double pen[4] = {p.x - x0, x1 - p.x, p.z - z0, z1 - p.z};
+      const Vec3 nrm[4] = {{-1, 0, 0}, {1, 0, 0}, {0, 0, -1}, {0, 0, 1}};
+      int best = 0;
+      for (int q = 1; q < 4; ++q)
+        if (pen[q] < pen[best]) best = q;
+      f(WallHit{wall_key(kWallBlade, 0), nrm[best], r + pen[best], r, wv, m.blade.material});
+    }
+  }
+  for (size_t i = 0; i < m.planes.size(); ++i) {
+    const Plane& pl = m.planes[i];
+    const double d = dot(p - pl.point, pl.normal);
+    if (d < reach)
+      f(WallHit{wall_key(kWallPlane0 + static_cast<uint32_t>(i), 0), pl.normal, r - d, r, {},
+                pl.material});
+  }
+}
+
+}  // namespace spreadlab

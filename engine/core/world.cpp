@@ -1,0 +1,138 @@
+#include "engine/core/world.h"
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "engine/core/forces.h"
+#include "engine/core/integrate.h"
+#include "engine/core/neighbours.h"
+#include "engine/util/errors.h"
+
+namespace spreadlab {
+
+World::World(Model model) : model_(std::move(model)) {
+  model_.finalize();
+  state_.clump_first_sphere = {0};
+}
+
+int World::add_clump(int type, const Vec3& pos, const Quat& q, const Vec3& vel, const Vec3& omega) {
+  if (type < 0 || static_cast<size_t>(type) >= model_.types.size())
+    throw InputError("add_clump: unknown clump type " + std::to_string(type));
+  const ClumpType& t = model_.types[static_cast<size_t>(type)];
+  State& s = state_;
+  const int c = static_cast<int>(s.n_clumps());
+  const Quat qn = normalized(q);
+  s.clump_type.push_back(type);
+  s.pos.push_back(pos);
+  s.quat.push_back(qn);
+  s.vel.push_back(vel);
+  const Vec3 wb = rotate_inv(qn, omega);
+  s.angmom.push_back(rotate(qn, Vec3{t.inertia.x * wb.x, t.inertia.y * wb.y, t.inertia.z * wb.z}));
+  s.omega.push_back(omega);
+  s.force.push_back({});
+  s.torque.push_back({});
+  for (size_t k = 0; k < t.shape.centres.size(); ++k) {
+    s.sphere_clump.push_back(c);
+    s.sphere_radius.push_back(t.shape.radii[k]);
+    const Vec3 off = rotate(qn, t.shape.centres[k]);
+    s.sphere_offset.push_back(off);
+    s.sphere_pos.push_back(pos + off);
+    s.sphere_force.push_back({});
+    s.sphere_torque.push_back({});
+    for (int w = 0; w < kWallSlots; ++w) s.wall_contacts.push_back({});
+  }
+  s.clump_first_sphere.push_back(static_cast<int>(s.n_spheres()));
+  s.nb.valid = false;
+  ready_ = false;
+  return c;
+}
+
+void World::prepare() {
+  update_spheres(model_, state_);
+  update_neighbours(model_, state_, !state_.nb.valid || state_.nb.start.size() != state_.n_spheres() + 1);
+  compute_contacts(model_, state_);
+  reduce_to_clumps(model_, state_);
+  ready_ = true;
+}
+
+void World::step() {
+  apply_commands();
+  if (!ready_) prepare();
+  integrate_first_half(model_, state_);
+  move_geometry(model_, state_);
+  update_spheres(model_, state_);
+  update_neighbours(model_, state_);
+  compute_contacts(model_, state_);
+  reduce_to_clumps(model_, state_);
+  integrate_second_half(model_, state_);
+  check_state(model_, state_);
+}
+
+void World::run(int64_t steps) {
+  for (int64_t i = 0; i < steps; ++i) step();
+}
+
+void World::post_blade_gap(double z_edge) {
+  std::lock_guard<std::mutex> lock(cmd_mutex_);
+  cmds_.push_back({Command::Gap, z_edge});
+  has_cmds_ = true;
+}
+
+void World::post_blade_speed(double speed) {
+  std::lock_guard<std::mutex> lock(cmd_mutex_);
+  cmds_.push_back({Command::Speed, speed});
+  has_cmds_ = true;
+}
+
+void World::apply_commands() {
+  if (!has_cmds_.load(std::memory_order_acquire)) return;
+  std::lock_guard<std::mutex> lock(cmd_mutex_);
+  for (const Command& c : cmds_) {
+    if (c.kind == Command::Gap) state_.blade.target_z_edge = c.value;
+    else state_.blade.speed = c.value;
+  }
+  cmds_.clear();
+  has_cmds_ = false;
+}
+
+void move_geometry(const Model& m, State& s) {
+  if (!m.blade.enabled) return;
+  const double dt = m.stepping.dt;
+  BladeState& b = s.blade;
+  b.x_front += b.speed * dt;
+  const double dz = b.target_z_edge - b.z_edge, step = b.lift_speed * dt;
+  if (dz == 0) {
+    b.vz = 0;
+  } else if (std::abs(dz) <= step) {
+    b.z_edge = b.target_z_edge;
+    b.vz = dz / dt;
+  } else {
+    b.vz = dz > 0 ? b.lift_speed : -b.lift_speed;
+    b.z_edge += b.vz * dt;
+  }
+}
+
+void check_state(const Model& m, const State& s) {
+  const double vmax2 = m.stepping.max_speed * m.stepping.max_speed;
+  const size_t nc = s.n_clumps();
+  long bad = -1;
+#pragma omp parallel for schedule(static) reduction(max : bad)
+  for (size_t c = 0; c < nc; ++c) {
+    const double v2 = norm2(s.vel[c]);
+    if (!(v2 <= vmax2) || !std::isfinite(s.pos[c].x + s.pos[c].y + s.pos[c].z))
+      bad = std::max(bad, static_cast<long>(c));
+  }
+  if (bad < 0) return;
+  const size_t c = static_cast<size_t>(bad);
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "blow-up at step %lld (t = %.6g s): clump %zu at (%.4g, %.4g, %.4g) m has speed "
+                "%.4g m/s (limit %.4g m/s); hint: dt = %.3g s is too large or the overlap at "
+                "insertion was too deep: lower run.dt_factor (Rayleigh time %.3g s)",
+                static_cast<long long>(s.step), s.time, c, s.pos[c].x, s.pos[c].y, s.pos[c].z,
+                std::sqrt(norm2(s.vel[c])), m.stepping.max_speed, m.stepping.dt, rayleigh_time(m));
+  throw BlowUpError(buf);
+}
+
+}  // namespace spreadlab

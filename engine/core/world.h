@@ -1,0 +1,63 @@
+// World: a Model (constant while stepping) and its State, and the step as a short list of
+// named stages. Commands from other threads (the live window's gap and speed sliders) are
+// queued and applied between steps, never written into State from outside.
+#pragma once
+#include <atomic>
+#include <cstdint>
+#include <mutex>
+#include <vector>
+
+#include "engine/core/model.h"
+#include "engine/core/state.h"
+
+namespace spreadlab {
+
+class World {
+ public:
+  explicit World(Model model);  // calls model.finalize()
+
+  const Model& model() const { return model_; }
+  const State& state() const { return state_; }
+  State& state() { return state_; }
+
+  // Adds a clump of type `type` with its centre of mass at pos; returns its index.
+  int add_clump(int type, const Vec3& pos, const Quat& q = {}, const Vec3& vel = {},
+                const Vec3& omega = {});
+
+  // One time step:
+  //   apply_commands, integrate_first_half, move_geometry, update_spheres, update_neighbours,
+  //   compute_contacts, reduce_to_clumps, integrate_second_half, check_state.
+  void step();
+  void run(int64_t steps);
+
+  // Recomputes sphere positions, the neighbour list and the forces of the current state
+  // (after adding clumps or loading a state). step() does it on its own when needed.
+  void prepare();
+  // Marks derived data stale (after editing State directly, e.g. removing clumps).
+  void invalidate() { ready_ = false; }
+
+  // Thread-safe blade commands, applied at the start of the next step.
+  void post_blade_gap(double z_edge);   // m, the edge moves there at the blade's lift speed
+  void post_blade_speed(double speed);  // m/s, from the next step on
+
+ private:
+  void apply_commands();
+
+  Model model_;
+  State state_;
+  bool ready_ = false;
+  struct Command {
+    enum Kind { Gap, Speed } kind;
+    double value;
+  };
+  std::mutex cmd_mutex_;
+  std::vector<Command> cmds_;
+  std::atomic<bool> has_cmds_{false};
+};
+
+// Moves the blade by one step: x at its speed, the edge towards its target height.
+void move_geometry(const Model& model, State& state);
+// Stops the run on NaN or a runaway speed: BlowUpError naming the step, the clump and a hint.
+void check_state(const Model& model, const State& state);
+
+}  // namespace spreadlab
