@@ -53,6 +53,10 @@ struct SceneView {
   // Domain bounds, for camera presets: m
   Vec3f domain_lo{0, 0, 0}, domain_hi{0, 0, 0};
   float blade_front_x = 0.f, blade_edge_z = 0.f;  // m, for the gap close-up camera
+  // Legend: title (default: the colour mode's name, e.g. "speed") and, for SizeClass, one
+  // label per class ("class 0", "class 1"... when empty).
+  std::string legend_title;
+  std::vector<std::string> class_labels;
 };
 
 }  // namespace spreadlab::render
