@@ -65,6 +65,12 @@ void Model::finalize() {
       p.eta_r = rolling_eta;
       pair_params[i * n + j] = p;
     }
+  for (const auto& o : friction_overrides) {
+    if (o.a < 0 || o.b < 0 || static_cast<size_t>(o.a) >= n || static_cast<size_t>(o.b) >= n)
+      throw InputError("model: friction override for an unknown material");
+    pair_params[static_cast<size_t>(o.a) * n + static_cast<size_t>(o.b)].mu = o.mu;
+    pair_params[static_cast<size_t>(o.b) * n + static_cast<size_t>(o.a)].mu = o.mu;
+  }
   for (auto& t : types) {
     if (t.material < 0 || static_cast<size_t>(t.material) >= n)
       throw InputError("clump type '" + t.shape.name + "': unknown material index");

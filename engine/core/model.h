@@ -78,6 +78,12 @@ struct Model {
   double interaction_range = 0;  // m, largest separation at which a bond/bridge still acts
   double liquid_volume = 0;      // m^3 per contact (capillary effect), copied into pair_params
   double rolling_eta = 0.3;      // -, rolling viscous damping ratio (epsd)
+  struct FrictionOverride {
+    int a, b;
+    double mu;
+  };
+  // Pair friction set directly (e.g. particle-base), applied after the material means.
+  std::vector<FrictionOverride> friction_overrides;
 
   const contact::PairParams& pair(int mi, int mj) const {
     return pair_params[static_cast<size_t>(mi) * materials.size() + static_cast<size_t>(mj)];

@@ -1,0 +1,113 @@
+#include "engine/core/state_io.h"
+
+#include <cstring>
+#include <type_traits>
+
+#include "engine/core/state.h"
+#include "engine/util/errors.h"
+
+namespace spreadlab {
+
+namespace {
+constexpr char kMagic[8] = {'S', 'P', 'L', 'S', 'T', 'A', 'T', 'E'};
+constexpr uint32_t kVersion = 1;
+
+template <class T>
+void put(std::string& out, const T& v) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  put_bytes(out, &v, sizeof v);
+}
+template <class T>
+void put_vec(std::string& out, const std::vector<T>& v) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  put<uint64_t>(out, v.size());
+  put_bytes(out, v.data(), v.size() * sizeof(T));
+}
+template <class T>
+void get(const std::string& in, size_t& pos, T& v, const std::string& origin) {
+  get_bytes(in, pos, &v, sizeof v, origin);
+}
+template <class T>
+void get_vec(const std::string& in, size_t& pos, std::vector<T>& v, const std::string& origin) {
+  uint64_t n = 0;
+  get(in, pos, n, origin);
+  if (n > (in.size() - pos) / sizeof(T)) throw InputError(origin + ": corrupt state (array size)");
+  v.resize(n);
+  get_bytes(in, pos, v.data(), n * sizeof(T), origin);
+}
+
+template <class Io>
+void each_array(Io&& io, auto& s) {
+  io(s.clump_type); io(s.clump_first_sphere); io(s.pos); io(s.quat); io(s.vel); io(s.angmom);
+  io(s.omega); io(s.force); io(s.torque);
+  io(s.sphere_clump); io(s.sphere_radius); io(s.sphere_pos); io(s.sphere_offset);
+  io(s.sphere_force); io(s.sphere_torque); io(s.wall_contacts);
+  io(s.nb.start); io(s.nb.j); io(s.nb.hist); io(s.nb.f); io(s.nb.ti); io(s.nb.tj);
+  io(s.nb.touching); io(s.nb.rev_start); io(s.nb.rev_k); io(s.nb.ref_pos);
+}
+}  // namespace
+
+uint64_t fnv64(const void* p, size_t n) {
+  uint64_t h = 1469598103934665603ull;
+  const auto* b = static_cast<const unsigned char*>(p);
+  for (size_t i = 0; i < n; ++i) {
+    h ^= b[i];
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+void put_bytes(std::string& out, const void* p, size_t n) {
+  out.append(static_cast<const char*>(p), n);
+}
+
+void get_bytes(const std::string& in, size_t& pos, void* p, size_t n, const std::string& origin) {
+  if (pos > in.size() || n > in.size() - pos) throw InputError(origin + ": truncated state data");
+  std::memcpy(p, in.data() + pos, n);
+  pos += n;
+}
+
+void write_state(const State& s, std::string& out) {
+  const size_t begin = out.size();
+  put_bytes(out, kMagic, sizeof kMagic);
+  put(out, kVersion);
+  put<uint64_t>(out, s.n_clumps());
+  put<uint64_t>(out, s.n_spheres());
+  put(out, s.time);
+  put(out, s.step);
+  put(out, s.blade);
+  put(out, s.nb.builds);
+  put<uint8_t>(out, s.nb.valid ? 1 : 0);
+  each_array([&](const auto& v) { put_vec(out, v); }, s);
+  put(out, fnv64(out.data() + begin, out.size() - begin));
+}
+
+void read_state(const std::string& in, size_t& pos, State& s, const std::string& origin) {
+  const size_t begin = pos;
+  char magic[8];
+  get_bytes(in, pos, magic, sizeof magic, origin);
+  if (std::memcmp(magic, kMagic, sizeof magic) != 0) throw InputError(origin + ": not a spreadlab state");
+  uint32_t version = 0;
+  get(in, pos, version, origin);
+  if (version != kVersion)
+    throw InputError(origin + ": state version " + std::to_string(version) + ", expected " + std::to_string(kVersion));
+  uint64_t nc = 0, ns = 0;
+  get(in, pos, nc, origin);
+  get(in, pos, ns, origin);
+  get(in, pos, s.time, origin);
+  get(in, pos, s.step, origin);
+  get(in, pos, s.blade, origin);
+  get(in, pos, s.nb.builds, origin);
+  uint8_t valid = 0;
+  get(in, pos, valid, origin);
+  s.nb.valid = valid != 0;
+  each_array([&](auto& v) { get_vec(in, pos, v, origin); }, s);
+  const uint64_t want = fnv64(in.data() + begin, pos - begin);
+  uint64_t got = 0;
+  get(in, pos, got, origin);
+  if (got != want) throw InputError(origin + ": state checksum mismatch (corrupt file)");
+  if (s.pos.size() != nc || s.sphere_pos.size() != ns || s.clump_first_sphere.size() != nc + 1)
+    throw InputError(origin + ": inconsistent state sizes");
+}
+
+}  // namespace spreadlab
