@@ -35,6 +35,11 @@ class World {
   void prepare();
   // Marks derived data stale (after editing State directly, e.g. removing clumps).
   void invalidate() { ready_ = false; }
+  // Declares that State (loaded from a checkpoint or cache) already holds the forces and
+  // contact history of its positions. Re-evaluating them instead would advance the tangential
+  // springs a second time and break bit-identical resumes.
+  void set_ready() { ready_ = true; }
+  bool ready() const { return ready_; }
 
   // Thread-safe blade commands, applied at the start of the next step.
   void post_blade_gap(double z_edge);   // m, the edge moves there at the blade's lift speed
