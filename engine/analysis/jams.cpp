@@ -122,7 +122,7 @@ JamResult analyse_jams(const FlowSeries& f, const JamParams& p) {
     r.baseline_total += base_by_n[n];
     const double d = n * r.window_s / p.t0;
     if (d >= p.long_jam_over_t0 * (1.0 - 1e-9)) r.baseline_long += base_by_n[n];
-    if (base_by_n[n] >= 1e-3) nbins = std::max(nbins, bin_of(d, b) + 1);
+    if (base_by_n[n] >= 1e-9) nbins = std::max(nbins, bin_of(d, b) + 1);
   }
   r.histogram.resize(nbins);
   r.baseline.resize(nbins);
