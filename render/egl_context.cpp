@@ -3,6 +3,8 @@
 #include <epoxy/gl.h>
 
 #include <cstdio>
+#include <map>
+#include <mutex>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -42,13 +44,36 @@ bool has_ext(const char* list, const char* ext) {
   return false;
 }
 
+// EGL displays are shared per platform and device: one eglTerminate would end every context
+// on it. Count the users and terminate with the last one.
+std::mutex g_display_mutex;
+std::map<EGLDisplay, int> g_display_users;
+void retain_display(EGLDisplay d) {
+  std::lock_guard<std::mutex> lock(g_display_mutex);
+  ++g_display_users[d];
+}
+void release_display(EGLDisplay d) {
+  std::lock_guard<std::mutex> lock(g_display_mutex);
+  auto it = g_display_users.find(d);
+  if (it == g_display_users.end() || --it->second == 0) {
+    if (it != g_display_users.end()) g_display_users.erase(it);
+    eglTerminate(d);
+  }
+}
+bool display_in_use(EGLDisplay d) {
+  std::lock_guard<std::mutex> lock(g_display_mutex);
+  return g_display_users.count(d) > 0;
+}
+
 class EglContext final : public GlContext {
  public:
-  EglContext(EGLDisplay d, EGLContext c, std::string route) : display_(d), context_(c), route_(std::move(route)) {}
+  EglContext(EGLDisplay d, EGLContext c, std::string route) : display_(d), context_(c), route_(std::move(route)) {
+    retain_display(d);
+  }
   ~EglContext() override {
-    eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+    if (eglGetCurrentContext() == context_) eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
     eglDestroyContext(display_, context_);
-    eglTerminate(display_);
+    release_display(display_);
   }
   void make_current() override {
     if (!eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, context_))
@@ -79,12 +104,12 @@ std::unique_ptr<EglContext> try_display(EGLDisplay d, const std::string& route, 
   const char* exts = eglQueryString(d, EGL_EXTENSIONS);
   if (!has_ext(exts, "EGL_KHR_surfaceless_context")) {
     log += "  " + route + ": no EGL_KHR_surfaceless_context\n";
-    eglTerminate(d);
+    if (!display_in_use(d)) eglTerminate(d);
     return nullptr;
   }
   if (!eglBindAPI(EGL_OPENGL_API)) {
     log += "  " + route + ": eglBindAPI(EGL_OPENGL_API) failed (" + egl_error_name(eglGetError()) + ")\n";
-    eglTerminate(d);
+    if (!display_in_use(d)) eglTerminate(d);
     return nullptr;
   }
   EGLConfig config = nullptr;
@@ -95,7 +120,7 @@ std::unique_ptr<EglContext> try_display(EGLDisplay d, const std::string& route, 
       config = EGL_NO_CONFIG_KHR;
     } else {
       log += "  " + route + ": no EGL config for desktop OpenGL\n";
-      eglTerminate(d);
+      if (!display_in_use(d)) eglTerminate(d);
       return nullptr;
     }
   }
@@ -118,7 +143,7 @@ std::unique_ptr<EglContext> try_display(EGLDisplay d, const std::string& route, 
     ctx->query();
     return ctx;
   }
-  eglTerminate(d);
+  if (!display_in_use(d)) eglTerminate(d);
   return nullptr;
 }
 

@@ -64,6 +64,7 @@ void HeadlessRenderer::resize(int width, int height) {
 }
 
 void HeadlessRenderer::draw(const SceneView& view, const Camera& camera, const RenderOptions& opt) {
+  ctx_->make_current();  // several renderers may live on one thread
   glBindFramebuffer(GL_FRAMEBUFFER, samples_ > 0 ? ms_fbo_ : fbo_);
   renderer_->draw(view, camera, opt, width_, height_);
   if (samples_ > 0) {
@@ -73,9 +74,13 @@ void HeadlessRenderer::draw(const SceneView& view, const Camera& camera, const R
   }
 }
 
-void HeadlessRenderer::finish() { glFinish(); }
+void HeadlessRenderer::finish() {
+  ctx_->make_current();
+  glFinish();
+}
 
 void HeadlessRenderer::read_rgba_gl(std::vector<uint8_t>& out) {
+  ctx_->make_current();
   out.resize(size_t(width_) * size_t(height_) * 4);
   glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo_);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);

@@ -85,7 +85,7 @@ Renderer::Renderer() {
          loc(sphere_prog_, "u_radius_scale"), loc(sphere_prog_, "u_cut_y"), loc(sphere_prog_, "u_lut"),
          loc(sphere_prog_, "u_lut_count"), loc(sphere_prog_, "u_lut_kind"), loc(sphere_prog_, "u_range"),
          loc(sphere_prog_, "u_depth"), loc(sphere_prog_, "u_light"),   loc(sphere_prog_, "u_ambient"),
-         loc(sphere_prog_, "u_outline")};
+         loc(sphere_prog_, "u_outline"), -1, -1, -1, -1, -1, -1};
   mu_ = {loc(mesh_prog_, "u_view"), loc(mesh_prog_, "u_proj"), loc(mesh_prog_, "u_light"), loc(mesh_prog_, "u_ambient")};
   lu_ = {loc(line_prog_, "u_viewproj"), loc(line_prog_, "u_viewport")};
   ou_viewport_ = loc(overlay_prog_, "u_viewport");
@@ -93,22 +93,38 @@ Renderer::Renderer() {
   unsigned vaos[5];
   glGenVertexArrays(5, vaos);
   sphere_vao_ = vaos[0], line_vao_ = vaos[1], box_vao_ = vaos[2], cyl_vao_ = vaos[3], overlay_vao_ = vaos[4];
-  for (Buffer* b : {&sphere_buf_, &line_buf_, &box_mesh_, &box_inst_, &cyl_mesh_, &cyl_inst_, &overlay_buf_})
+  for (Buffer* b : {&sphere_buf_, &big_buf_, &line_buf_, &box_mesh_, &box_inst_, &cyl_mesh_, &cyl_inst_, &overlay_buf_})
     glGenBuffers(1, &b->id);
 
-  // Spheres: per-instance attributes straight from SphereInstance.
+  // Spheres: a buffer texture (RG32F, 3 texels per sphere) over the SphereInstance array.
   glBindVertexArray(sphere_vao_);
-  glBindBuffer(GL_ARRAY_BUFFER, sphere_buf_.id);
-  const GLsizei ss = sizeof(SphereInstance);
-  glEnableVertexAttribArray(0);
-  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, ss, off(offsetof(SphereInstance, centre)));
-  glEnableVertexAttribArray(1);
-  glVertexAttribPointer(1, 1, GL_FLOAT, GL_FALSE, ss, off(offsetof(SphereInstance, radius)));
-  glEnableVertexAttribArray(2);
-  glVertexAttribPointer(2, 1, GL_FLOAT, GL_FALSE, ss, off(offsetof(SphereInstance, value)));
-  glEnableVertexAttribArray(3);
-  glVertexAttribIPointer(3, 1, GL_UNSIGNED_INT, ss, off(offsetof(SphereInstance, clump)));
-  for (int i = 0; i < 4; ++i) glVertexAttribDivisor(GLuint(i), 1);
+  glBindBuffer(GL_TEXTURE_BUFFER, sphere_buf_.id);
+  glBufferData(GL_TEXTURE_BUFFER, sizeof(SphereInstance), nullptr, GL_STREAM_DRAW);
+  sphere_buf_.capacity = sizeof(SphereInstance);
+  glGenTextures(1, &sphere_tex_);
+  glBindTexture(GL_TEXTURE_BUFFER, sphere_tex_);
+  glTexBuffer(GL_TEXTURE_BUFFER, GL_RG32F, sphere_buf_.id);
+  glBindTexture(GL_TEXTURE_BUFFER, 0);
+  glBindBuffer(GL_TEXTURE_BUFFER, big_buf_.id);
+  glBufferData(GL_TEXTURE_BUFFER, sizeof(SphereInstance), nullptr, GL_STREAM_DRAW);
+  big_buf_.capacity = sizeof(SphereInstance);
+  glGenTextures(1, &big_tex_);
+  glBindTexture(GL_TEXTURE_BUFFER, big_tex_);
+  glTexBuffer(GL_TEXTURE_BUFFER, GL_RG32F, big_buf_.id);
+  glBindTexture(GL_TEXTURE_BUFFER, 0);
+  glBindBuffer(GL_TEXTURE_BUFFER, 0);
+  glGetIntegerv(GL_MAX_TEXTURE_BUFFER_SIZE, &max_texture_buffer_);
+  {
+    float range[2] = {1.f, 1.f};
+    glGetFloatv(GL_POINT_SIZE_RANGE, range);
+    max_point_size_ = std::min(range[1], 1024.f);
+  }
+  su_.spheres = loc(sphere_prog_, "u_spheres");
+  su_.mode = loc(sphere_prog_, "u_mode");
+  su_.max_point = loc(sphere_prog_, "u_max_point");
+  su_.viewport = loc(sphere_prog_, "u_viewport");
+  su_.unproject = loc(sphere_prog_, "u_unproject");
+  su_.inv_viewport = loc(sphere_prog_, "u_inv_viewport");
 
   // Lines.
   glBindVertexArray(line_vao_);
@@ -161,9 +177,55 @@ Renderer::Renderer() {
 Renderer::~Renderer() {
   unsigned vaos[5] = {sphere_vao_, line_vao_, box_vao_, cyl_vao_, overlay_vao_};
   glDeleteVertexArrays(5, vaos);
-  for (Buffer* b : {&sphere_buf_, &line_buf_, &box_mesh_, &box_inst_, &cyl_mesh_, &cyl_inst_, &overlay_buf_})
+  glDeleteTextures(1, &sphere_tex_);
+  glDeleteTextures(1, &big_tex_);
+  for (Buffer* b : {&sphere_buf_, &big_buf_, &line_buf_, &box_mesh_, &box_inst_, &cyl_mesh_, &cyl_inst_, &overlay_buf_})
     glDeleteBuffers(1, &b->id);
   for (unsigned p : {sphere_prog_, line_prog_, mesh_prog_, overlay_prog_}) glDeleteProgram(p);
+}
+
+namespace {
+// Bounds of x/(-z) of a sphere seen from the origin (as in sphere.vert.glsl).
+void axis_bounds(float a, float z, float r, float& lo, float& hi) {
+  const float l2 = a * a + z * z, t = std::sqrt(std::max(l2 - r * r, 0.f)), inv = 1.f / l2;
+  const float cs = t * t * inv, sn = t * r * inv;
+  const float v1x = cs * a - sn * z, v1y = sn * a + cs * z, v2x = cs * a + sn * z, v2y = -sn * a + cs * z;
+  const float b1 = v1x / -v1y, b2 = v2x / -v2y;
+  lo = std::min(b1, b2);
+  hi = std::max(b1, b2);
+}
+}  // namespace
+
+void Renderer::collect_big_spheres(const SphereInstance* s, size_t n, const Mat4f& V, const Mat4f& P, bool ortho,
+                                   float radius_scale, float cut_y, int width, int height, float max_px) {
+  big_.clear();
+  const float near_z = -P[14] / (P[10] - 1.f);
+  const float hw = 0.5f * float(width), hh = 0.5f * float(height);
+  const float edge = 0.999f;
+  for (size_t i = 0; i < n; ++i) {
+    const SphereInstance& sp = s[i];
+    if (sp.centre[1] > cut_y) continue;
+    const float r = sp.radius * radius_scale;
+    if (!(r > 0.f)) continue;
+    const float x = sp.centre[0], y = sp.centre[1], z = sp.centre[2];
+    const float cx = V[0] * x + V[4] * y + V[8] * z + V[12];
+    const float cy = V[1] * x + V[5] * y + V[9] * z + V[13];
+    const float cz = V[2] * x + V[6] * y + V[10] * z + V[14];
+    float lx, hx, ly, hy;
+    if (ortho) {
+      lx = P[0] * (cx - r) + P[12], hx = P[0] * (cx + r) + P[12];
+      ly = P[5] * (cy - r) + P[13], hy = P[5] * (cy + r) + P[13];
+    } else {
+      if (cz + r > near_z) continue;  // culled by the shader
+      axis_bounds(cx, cz, r, lx, hx);
+      axis_bounds(cy, cz, r, ly, hy);
+      lx *= P[0], hx *= P[0], ly *= P[5], hy *= P[5];
+    }
+    if (hx < -1.f || lx > 1.f || hy < -1.f || ly > 1.f) continue;  // off-screen
+    const float mx = 0.5f * (lx + hx), my = 0.5f * (ly + hy);
+    const float size = std::max((hx - lx) * hw, (hy - ly) * hh) + 1.f;
+    if (size > max_px || std::fabs(mx) > edge || std::fabs(my) > edge) big_.push_back(sp);
+  }
 }
 
 void Renderer::upload(Buffer& b, const void* data, size_t bytes) {
@@ -171,9 +233,9 @@ void Renderer::upload(Buffer& b, const void* data, size_t bytes) {
   if (bytes > b.capacity) {
     b.capacity = std::max(bytes, b.capacity * 2);
     glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(b.capacity), nullptr, GL_STREAM_DRAW);
-  } else {
-    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(b.capacity), nullptr, GL_STREAM_DRAW);  // orphan: no stall
   }
+  // No orphaning (glBufferData(nullptr) every frame): on llvmpipe that is a fresh allocation
+  // per frame, whose page faults cost more than the wait for the previous frame.
   if (bytes) glBufferSubData(GL_ARRAY_BUFFER, 0, GLsizeiptr(bytes), data);
 }
 
@@ -409,6 +471,9 @@ void Renderer::draw(const SceneView& v, const Camera& cam, const RenderOptions& 
       for (size_t i = 0; i < n; ++i) sorted_[i] = v.spheres[sort_index_[i]];
       data = sorted_.data();
     }
+    if (double(v.spheres.size()) * 3.0 > double(max_texture_buffer_))
+      throw std::runtime_error("too many spheres for one frame: " + std::to_string(v.spheres.size()) +
+                               " (GL_MAX_TEXTURE_BUFFER_SIZE " + std::to_string(max_texture_buffer_) + " texels)");
     upload(sphere_buf_, data, v.spheres.size() * sizeof(SphereInstance));
     const ColourLut lut = make_lut(v.colour_mode);
     glUseProgram(sphere_prog_);
@@ -425,8 +490,34 @@ void Renderer::draw(const SceneView& v, const Camera& cam, const RenderOptions& 
     glUniform3fv(su_.light, 1, light);
     glUniform1f(su_.ambient, opt.ambient);
     glUniform1f(su_.outline, opt.outline);
+    glUniform2f(su_.viewport, float(width), float(height));
+    glUniform2f(su_.inv_viewport, 2.f / float(width), 2.f / float(height));
+    if (cam.orthographic)
+      glUniform4f(su_.unproject, 1.f / proj[0], 1.f / proj[5], -proj[12] / proj[0], -proj[13] / proj[5]);
+    else
+      glUniform4f(su_.unproject, 1.f / proj[0], 1.f / proj[5], 0.f, 0.f);
+    glActiveTexture(GL_TEXTURE0);
+    glUniform1i(su_.spheres, 0);
     glBindVertexArray(sphere_vao_);
-    glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(v.spheres.size()));
+    // Pass 1: point sprites for every sphere that fits (the rest cull themselves).
+    const float limit = opt.force_quads ? 0.f : max_point_size_;
+    glEnable(GL_PROGRAM_POINT_SIZE);
+    glBindTexture(GL_TEXTURE_BUFFER, sphere_tex_);
+    glUniform1i(su_.mode, 0);
+    glUniform1f(su_.max_point, limit);
+    if (limit > 0.f) glDrawArrays(GL_POINTS, 0, GLsizei(v.spheres.size()));
+    // Pass 2: quads for the big ones and those whose centre is off-screen (points are clipped
+    // by their centre). A few are drawn twice near the threshold: harmless (same depth).
+    collect_big_spheres(data, v.spheres.size(), view, proj, cam.orthographic, opt.radius_scale, opt.cut_y,
+                        width, height, 0.9f * limit);
+    if (!big_.empty()) {
+      upload(big_buf_, big_.data(), big_.size() * sizeof(SphereInstance));
+      glBindTexture(GL_TEXTURE_BUFFER, big_tex_);
+      glUniform1i(su_.mode, 1);
+      glDrawArrays(GL_TRIANGLES, 0, GLsizei(big_.size() * 6));
+    }
+    stats_.quad_spheres = big_.size();
+    glBindTexture(GL_TEXTURE_BUFFER, 0);
     stats_.spheres = v.spheres.size();
   }
 

@@ -32,13 +32,14 @@ struct RenderOptions {
   float outline = 0.55f;                          // silhouette darkening of spheres, 0..1
   float wire_width_px = 1.5f;
   float text_scale = 0.f;                         // 0: from the height (2 at 720 p)
-  bool sort_front_to_back = false;                // sort spheres by depth (helps early depth tests)
+  bool sort_front_to_back = false;                // sort spheres by depth (measured: no gain on llvmpipe)
+  bool force_quads = false;                       // draw every sphere as a quad, no point sprites (tests)
 
   Rgb background() const { return light_background ? background_light : background_dark; }
 };
 
 struct FrameStats {
-  size_t spheres = 0, chains_drawn = 0, boxes = 0, cylinders = 0;
+  size_t spheres = 0, quad_spheres = 0, chains_drawn = 0, boxes = 0, cylinders = 0;
   float chain_threshold = 0.f, chain_max = 0.f;  // N
 };
 
@@ -64,16 +65,23 @@ class Renderer {
   void upload(Buffer& b, const void* data, size_t bytes);
   void build_lines(const SceneView& v, const RenderOptions& opt, bool chains);
   void build_overlay(const SceneView& v, const RenderOptions& opt, int width, int height);
+  void collect_big_spheres(const SphereInstance* s, size_t n, const Mat4f& view, const Mat4f& proj, bool ortho,
+                           float radius_scale, float cut_y, int width, int height, float max_px);
   void draw_lines(size_t first, size_t count, const float* viewproj, int width, int height);
 
   unsigned sphere_prog_ = 0, line_prog_ = 0, mesh_prog_ = 0, overlay_prog_ = 0;
   unsigned sphere_vao_ = 0, line_vao_ = 0, box_vao_ = 0, cyl_vao_ = 0, overlay_vao_ = 0;
   Buffer sphere_buf_, line_buf_, box_mesh_, box_inst_, cyl_mesh_, cyl_inst_, overlay_buf_;
   int box_verts_ = 0, cyl_verts_ = 0;
+  unsigned sphere_tex_ = 0, big_tex_ = 0;
+  Buffer big_buf_;
+  float max_point_size_ = 1.f;
+  std::vector<SphereInstance> big_;  // spheres drawn as quads this frame
+  int max_texture_buffer_ = 0;
 
   // Uniform locations.
   struct {
-    int view, proj, ortho, radius_scale, cut_y, lut, lut_count, lut_kind, range, depth, light, ambient, outline;
+    int view, proj, ortho, radius_scale, cut_y, lut, lut_count, lut_kind, range, depth, light, ambient, outline, spheres, mode, max_point, viewport, unproject, inv_viewport;
   } su_{};
   struct { int view, proj, light, ambient; } mu_{};
   struct { int viewproj, viewport; } lu_{};

@@ -1,12 +1,14 @@
 #version 330 core
 #extension GL_ARB_conservative_depth : enable
-// Ray-sphere intersection per fragment; writes the true depth so spheres intersect correctly.
+// Ray-sphere intersection per fragment (the ray from gl_FragCoord, so points and quads share
+// it); writes the true depth so spheres intersect correctly.
 flat in vec3 v_centre;
 flat in float v_radius;
 flat in vec3 v_colour;
-in vec3 v_ray;
 
 uniform int u_ortho;
+uniform vec4 u_unproject;  // view-space ray from NDC: x/-z = ndc.x * x + z (perspective), x = ... (ortho)
+uniform vec2 u_inv_viewport;  // 2 / viewport px
 uniform vec4 u_depth;    // clip z = x * z + y, clip w = z * z + w (from the projection)
 uniform vec3 u_light;    // view space, unit
 uniform float u_ambient;
@@ -18,9 +20,11 @@ layout(depth_greater) out float gl_FragDepth;
 out vec4 o_colour;
 
 void main() {
+  vec2 ndc = gl_FragCoord.xy * u_inv_viewport - 1.0;
+  vec2 q = ndc * u_unproject.xy + u_unproject.zw;
   vec3 o, d;
-  if (u_ortho != 0) { o = vec3(v_ray.xy, 0.0); d = vec3(0.0, 0.0, -1.0); }
-  else { o = vec3(0.0); d = normalize(v_ray); }
+  if (u_ortho != 0) { o = vec3(q, 0.0); d = vec3(0.0, 0.0, -1.0); }
+  else { o = vec3(0.0); d = normalize(vec3(q, -1.0)); }
   vec3 co = v_centre - o;
   float b = dot(co, d);
   vec3 h = co - b * d;          // centre to the ray's closest point, without cancellation

@@ -1,7 +1,13 @@
 // bench_render: headless frame time of the shared renderer on synthetic scenes (not a test).
 //   bench_render [--sizes 10000,50000,100000] [--width 1280] [--height 720] [--frames 10]
-//                [--camera side,oblique,gap] [--backend egl] [--sort] [--chains] [--png DIR]
-// Prints ms/frame (mean and best over --frames frames after one warm-up frame, glFinish'd).
+//                [--camera side,oblique,gap] [--backend egl] [--sort] [--chains] [--readback]
+//                [--radius-scale S] [--png DIR]
+// Prints ms/frame (median, best and mean over --frames frames after one warm-up frame, each
+// glFinish'd) and the process CPU time per frame (llvmpipe threads included: on a busy shared
+// machine, wall times swing; CPU time / cores is the steadier figure).
+#include <time.h>
+
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -15,6 +21,13 @@
 
 using namespace spreadlab::render;
 
+// Process CPU time (all threads, llvmpipe's included), ms.
+static double cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) * 1e3 + double(t.tv_nsec) * 1e-6;
+}
+
 static std::vector<std::string> split(const std::string& s) {
   std::vector<std::string> out;
   std::stringstream ss(s);
@@ -27,6 +40,7 @@ int main(int argc, char** argv) {
   std::string sizes = "10000,50000,100000", cameras = "side,oblique,gap", backend = "egl", png_dir;
   int width = 1280, height = 720, frames = 10;
   bool sort = false, chains = false, readback = false;
+  float radius_scale = 1.f;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -40,6 +54,7 @@ int main(int argc, char** argv) {
     else if (a == "--camera") cameras = next();
     else if (a == "--backend") backend = next();
     else if (a == "--sort") sort = true;
+    else if (a == "--radius-scale") radius_scale = float(std::atof(next().c_str()));
     else if (a == "--chains") chains = true;
     else if (a == "--readback") readback = true;
     else if (a == "--png") png_dir = next();
@@ -60,21 +75,29 @@ int main(int argc, char** argv) {
         const Camera cam = camera_preset(camera_preset_from_name(cname), view, r.aspect());
         RenderOptions opt;
         opt.sort_front_to_back = sort;
+        opt.radius_scale = radius_scale;
         opt.show_chains = chains;
         r.draw(view, cam, opt);  // warm-up: buffer growth, shader JIT
         r.finish();
-        double sum = 0, best = 1e30;
+        double sum = 0, best = 1e30, submit = 0, cpu = 0;
+        std::vector<double> all;
         for (int f = 0; f < frames; ++f) {
+          const double c0 = cpu_ms();
           const auto t0 = std::chrono::steady_clock::now();
           r.draw(view, cam, opt);
+          submit += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
           if (readback) r.read_rgba_gl(pixels);
           r.finish();
           const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+          cpu += cpu_ms() - c0;
+          all.push_back(ms);
           sum += ms;
           best = std::min(best, ms);
         }
-        std::printf("%7zu spheres  camera %-8s  %8.1f ms/frame (best %.1f)\n", view.spheres.size(), cname.c_str(),
-                    sum / frames, best);
+        std::sort(all.begin(), all.end());
+        std::printf("%7zu spheres  camera %-8s  median %6.1f ms/frame  best %6.1f  mean %6.1f  (cpu %.1f ms, submit %.1f; %zu as quads)\n",
+                    view.spheres.size(), cname.c_str(), all[all.size() / 2], best, sum / frames, cpu / frames,
+                    submit / frames, r.renderer().last_stats().quad_spheres);
         std::fflush(stdout);
         if (!png_dir.empty()) r.save_png(png_dir + "/bench_" + n + "_" + cname + ".png");
       }
