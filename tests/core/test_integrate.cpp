@@ -1,0 +1,133 @@
+// The integrator (engine/core/integrate.cpp) on the torque-free asymmetric rigid body:
+// - kinetic energy and angular momentum are kept (relative drift < 1e-6 over 1e5 steps);
+// - the Dzhanibekov effect: a spin close to the intermediate axis reverses periodically, with
+//   the half-period of the Euler top's exact solution (Landau & Lifshitz, Mechanics sec. 37):
+//   for M^2 > 2 E I2 the intermediate body component goes as sn(tau), tau = nu t,
+//   nu = sqrt((I3 - I2)(M^2 - 2 E I1) / (I1 I2 I3)),
+//   k^2 = (I2 - I1)(2 E I3 - M^2) / ((I3 - I2)(M^2 - 2 E I1)), so it changes sign every
+//   2 K(k) / nu;
+// - velocity Verlet: free flight and constant acceleration are exact.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "engine/contact/registry.h"
+#include "engine/core/world.h"
+
+using namespace spreadlab;
+
+namespace {
+
+Model free_body_model(double dt) {
+  Model m;
+  m.materials.push_back(Material{});
+  m.law = contact::make_law({});
+  ClumpType t;
+  // an asymmetric clump: a flat cross, long in x, shorter in y, thin in z, and an off-centre
+  // satellite, so three well-separated principal moments along tilted axes
+  t.shape = make_clump_template({{{0, 0, 0}, 8e-6},
+                                 {{20e-6, 0, 0}, 8e-6},
+                                 {{-18e-6, 0, 0}, 7e-6},
+                                 {{0, 10e-6, 0}, 7e-6},
+                                 {{2e-6, -9e-6, 1e-6}, 6e-6}},
+                                "asym");
+  m.types.push_back(t);
+  m.stepping.dt = dt;
+  m.stepping.gravity = {0, 0, 0};
+  return m;
+}
+
+double kinetic(const World& w) {
+  const State& s = w.state();
+  const Vec3 I = w.model().types[0].inertia;
+  const Vec3 lb = rotate_inv(s.quat[0], s.angmom[0]);
+  return 0.5 * (lb.x * lb.x / I.x + lb.y * lb.y / I.y + lb.z * lb.z / I.z);
+}
+
+TEST(Integrate, TorqueFreeAsymmetricClumpKeepsEnergyAndAngularMomentumWithin1e6Over1e5Steps) {
+  World w(free_body_model(1e-9));
+  const Vec3 I = w.model().types[0].inertia;
+  ASSERT_LT(I.x * 1.05, I.y);
+  ASSERT_LT(I.y * 1.05, I.z);
+  // a generic spin, 1e-4 rad per step
+  w.add_clump(0, {0, 0, 0}, axis_angle(Vec3{0.6, 0, 0.8}, 0.3), {}, Vec3{3e4, -6e4, 8e4});
+  const double E0 = kinetic(w);
+  const Vec3 L0 = w.state().angmom[0];
+  // the angular momentum recomputed from omega and the orientation (I omega in the body frame)
+  auto L_from_omega = [&]() {
+    const State& s = w.state();
+    const Vec3 wb = rotate_inv(s.quat[0], s.omega[0]);
+    return rotate(s.quat[0], Vec3{I.x * wb.x, I.y * wb.y, I.z * wb.z});
+  };
+  double worst_E = 0, worst_L = 0;
+  for (int k = 0; k < 100000; ++k) {
+    w.step();
+    if (k % 100 == 99) {
+      worst_E = std::max(worst_E, std::abs(kinetic(w) / E0 - 1));
+      // also 1/2 omega.L, the energy as the integrator's omega sees it
+      worst_E = std::max(worst_E, std::abs(0.5 * dot(w.state().omega[0], w.state().angmom[0]) / E0 - 1));
+      worst_L = std::max(worst_L, norm(L_from_omega() - L0) / norm(L0));
+    }
+  }
+  std::printf("torque-free: max relative energy error %.3e, angular momentum %.3e (tol 1e-6)\n",
+              worst_E, worst_L);
+  EXPECT_LT(worst_E, 1e-6);
+  EXPECT_LT(worst_L, 1e-6);
+  EXPECT_LT(std::abs(norm(w.state().angmom[0]) / norm(L0) - 1), 1e-12);
+}
+
+TEST(Integrate, SpinNearIntermediateAxisFlipsWithEulerTopHalfPeriodWithin1Percent) {
+  const double dt = 1e-9;
+  World w(free_body_model(dt));
+  const Vec3 I = w.model().types[0].inertia;
+  const double w0 = 1e6;  // rad/s: 1e-3 rad per step
+  const Vec3 wb{0, w0, 0.02 * w0};  // body frame = world frame at q = identity
+  w.add_clump(0, {0, 0, 0}, {}, {}, wb);
+  const double M2 = I.y * I.y * wb.y * wb.y + I.z * I.z * wb.z * wb.z;
+  const double E2 = I.y * wb.y * wb.y + I.z * wb.z * wb.z;  // 2 E
+  ASSERT_GT(M2, E2 * I.y);
+  const double nu = std::sqrt((I.z - I.y) * (M2 - E2 * I.x) / (I.x * I.y * I.z));
+  const double k2 = (I.y - I.x) * (E2 * I.z - M2) / ((I.z - I.y) * (M2 - E2 * I.x));
+  const double half = 2 * std::comp_ellint_1(std::sqrt(k2)) / nu;
+
+  std::vector<double> flips;
+  double prev = rotate_inv(w.state().quat[0], w.state().angmom[0]).y, t_prev = 0;
+  const double E0 = kinetic(w);
+  double worst_E = 0;
+  for (int k = 0; k < 100000; ++k) {
+    w.step();
+    const double ly = rotate_inv(w.state().quat[0], w.state().angmom[0]).y;
+    const double t = w.state().time;
+    if ((ly < 0) != (prev < 0)) flips.push_back(t_prev + (t - t_prev) * prev / (prev - ly));
+    prev = ly;
+    t_prev = t;
+    worst_E = std::max(worst_E, std::abs(kinetic(w) / E0 - 1));
+  }
+  ASSERT_GE(flips.size(), 4u) << "no Dzhanibekov flips";
+  // sn starts at tau = K (the spin starts on the intermediate axis): first flip at K/nu
+  const double mean = (flips.back() - flips.front()) / static_cast<double>(flips.size() - 1);
+  std::printf("Dzhanibekov: %zu flips, half-period %.5g s vs Euler top %.5g s (err %.3f %%), "
+              "energy error %.2e\n",
+              flips.size(), mean, half, 100 * (mean / half - 1), worst_E);
+  EXPECT_LT(std::abs(mean / half - 1), 0.01);
+  EXPECT_NEAR(flips.front() / (0.5 * half), 1.0, 0.01);
+  EXPECT_LT(worst_E, 1e-6);
+}
+
+TEST(Integrate, VelocityVerletIsExactForConstantAcceleration) {
+  Model m = free_body_model(1e-8);
+  m.stepping.gravity = {0, 0, -9.81};
+  World w(std::move(m));
+  w.add_clump(0, {0, 0, 0}, {}, {0.1, 0, 0.2});
+  const int n = 1000;
+  w.run(n);
+  const double t = n * 1e-8;
+  EXPECT_NEAR(w.state().pos[0].x, 0.1 * t, 1e-15);
+  EXPECT_NEAR(w.state().pos[0].z, 0.2 * t - 0.5 * 9.81 * t * t, 1e-15);
+  EXPECT_NEAR(w.state().vel[0].z, 0.2 - 9.81 * t, 1e-12);
+  EXPECT_NEAR(w.state().time, t, 1e-18);
+}
+
+}  // namespace
