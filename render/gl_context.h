@@ -41,6 +41,11 @@ class GlContext {
 // std::runtime_error with every attempt and its EGL/GLFW error when no context can be made.
 std::unique_ptr<GlContext> initialize_backend(const std::string& name, const BackendOptions& opt = {});
 
+// Tunes glibc malloc to keep freed memory (no trimming below 512 MB, no mmap below 32 MB).
+// Called automatically when a context turns out to be software (llvmpipe/softpipe): their
+// per-frame scene allocations otherwise page-fault back in every frame. Process-wide; once.
+void keep_freed_memory_for_software_gl();
+
 // The EGL routes, for initialize_backend and for tests.
 std::unique_ptr<GlContext> create_egl_context(const std::string& route);  // "egl", "egl-surfaceless", "egl-device"
 

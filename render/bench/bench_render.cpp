@@ -1,10 +1,11 @@
 // bench_render: headless frame time of the shared renderer on synthetic scenes (not a test).
 //   bench_render [--sizes 10000,50000,100000] [--width 1280] [--height 720] [--frames 10]
-//                [--camera side,oblique,gap] [--backend egl] [--sort] [--chains] [--readback]
+//                [--camera side,oblique,gap] [--backend egl] [--sort] [--quads] [--chains] [--readback]
 //                [--radius-scale S] [--png DIR]
 // Prints ms/frame (median, best and mean over --frames frames after one warm-up frame, each
 // glFinish'd) and the process CPU time per frame (llvmpipe threads included: on a busy shared
 // machine, wall times swing; CPU time / cores is the steadier figure).
+#include <sys/resource.h>
 #include <time.h>
 
 #include <algorithm>
@@ -41,6 +42,7 @@ int main(int argc, char** argv) {
   int width = 1280, height = 720, frames = 10;
   bool sort = false, chains = false, readback = false;
   float radius_scale = 1.f;
+  bool quads = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -54,6 +56,7 @@ int main(int argc, char** argv) {
     else if (a == "--camera") cameras = next();
     else if (a == "--backend") backend = next();
     else if (a == "--sort") sort = true;
+    else if (a == "--quads") quads = true;
     else if (a == "--radius-scale") radius_scale = float(std::atof(next().c_str()));
     else if (a == "--chains") chains = true;
     else if (a == "--readback") readback = true;
@@ -76,11 +79,14 @@ int main(int argc, char** argv) {
         RenderOptions opt;
         opt.sort_front_to_back = sort;
         opt.radius_scale = radius_scale;
+        opt.force_quads = quads;
         opt.show_chains = chains;
         r.draw(view, cam, opt);  // warm-up: buffer growth, shader JIT
         r.finish();
         double sum = 0, best = 1e30, submit = 0, cpu = 0;
         std::vector<double> all;
+        rusage ru0{}, ru1{};
+        getrusage(RUSAGE_SELF, &ru0);
         for (int f = 0; f < frames; ++f) {
           const double c0 = cpu_ms();
           const auto t0 = std::chrono::steady_clock::now();
@@ -94,10 +100,12 @@ int main(int argc, char** argv) {
           sum += ms;
           best = std::min(best, ms);
         }
+        getrusage(RUSAGE_SELF, &ru1);
+        const long faults = (ru1.ru_minflt - ru0.ru_minflt) / std::max(frames, 1);
         std::sort(all.begin(), all.end());
-        std::printf("%7zu spheres  camera %-8s  median %6.1f ms/frame  best %6.1f  mean %6.1f  (cpu %.1f ms, submit %.1f; %zu as quads)\n",
+        std::printf("%7zu spheres  camera %-8s  median %6.1f ms/frame  best %6.1f  mean %6.1f  (cpu %.1f ms, submit %.1f; %zu as quads; %ld page faults)\n",
                     view.spheres.size(), cname.c_str(), all[all.size() / 2], best, sum / frames, cpu / frames,
-                    submit / frames, r.renderer().last_stats().quad_spheres);
+                    submit / frames, r.renderer().last_stats().quad_spheres, faults);
         std::fflush(stdout);
         if (!png_dir.empty()) r.save_png(png_dir + "/bench_" + n + "_" + cname + ".png");
       }
