@@ -1,0 +1,98 @@
+// The force stage (engine/core/forces.cpp) conserves energy with elastic frictionless contacts:
+// a gas of 1000 spheres (e = 1, mu = 0) in a box of planes in x and z, periodic in y, no gravity,
+// keeps kinetic + rotational + elastic contact energy within 0.1 % over 1e5 steps. The elastic
+// energy of a Hertz contact is (8/15) E* sqrt(R*) d^(5/2) (the integral of (4/3) E* sqrt(R*) d^1.5).
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "engine/contact/registry.h"
+#include "engine/core/world.h"
+
+using namespace spreadlab;
+
+namespace {
+
+constexpr double kR = 10e-6;
+
+double energy(const World& w) {
+  const Model& m = w.model();
+  const State& s = w.state();
+  const ClumpType& ty = m.types[0];
+  const double Estar = m.pair(0, 0).Estar;
+  double E = 0;
+  for (size_t c = 0; c < s.n_clumps(); ++c) {
+    E += 0.5 * ty.mass * norm2(s.vel[c]);
+    E += 0.5 * dot(s.omega[c], s.angmom[c]);
+  }
+  const double width = m.domain.width;
+  const auto& nb = s.nb;
+  for (size_t i = 0; i < s.n_spheres(); ++i) {
+    for (uint32_t k = nb.start[i]; k < nb.start[i + 1]; ++k) {
+      const uint32_t j = nb.j[k];
+      Vec3 d = s.sphere_pos[i] - s.sphere_pos[j];
+      d.y -= width * std::nearbyint(d.y / width);
+      const double ov = s.sphere_radius[i] + s.sphere_radius[j] - norm(d);
+      if (ov > 0) {
+        const double Rs = s.sphere_radius[i] * s.sphere_radius[j] /
+                          (s.sphere_radius[i] + s.sphere_radius[j]);
+        E += 8.0 / 15.0 * Estar * std::sqrt(Rs) * std::pow(ov, 2.5);
+      }
+    }
+    for (const Plane& pl : m.planes) {
+      const double ov = s.sphere_radius[i] - dot(s.sphere_pos[i] - pl.point, pl.normal);
+      if (ov > 0) E += 8.0 / 15.0 * Estar * std::sqrt(s.sphere_radius[i]) * std::pow(ov, 2.5);
+    }
+  }
+  return E;
+}
+
+TEST(Forces, ElasticFrictionlessGasOf1000SpheresKeepsTotalEnergyWithin0p1PercentOver1e5Steps) {
+  Model m;
+  Material mat;
+  mat.restitution = 1.0;
+  mat.friction = 0.0;
+  m.materials.push_back(mat);
+  m.law = contact::make_law({});
+  ClumpType t;
+  t.shape = make_clump_template({{{0, 0, 0}, kR}});
+  m.types.push_back(t);
+  const int n = 10;
+  const double a = 3 * kR, L = n * a;  // lattice spacing; box edge (solid fraction 0.155)
+  m.domain.periodic_y = true;
+  m.domain.width = L;
+  m.planes.push_back({{0, 0, 0}, {1, 0, 0}, 0});
+  m.planes.push_back({{L, 0, 0}, {-1, 0, 0}, 0});
+  m.planes.push_back({{0, 0, 0}, {0, 0, 1}, 0});
+  m.planes.push_back({{0, 0, L}, {0, 0, -1}, 0});
+  m.stepping.gravity = {0, 0, 0};
+  m.stepping.dt = 0.2 * rayleigh_time(kR, mat);
+  World w(std::move(m));
+  std::mt19937_64 rng(12345);
+  auto uni = [&]() { return static_cast<double>(rng() >> 11) * 0x1.0p-53 * 2 - 1; };  // [-1, 1)
+  for (int ix = 0; ix < n; ++ix)
+    for (int iy = 0; iy < n; ++iy)
+      for (int iz = 0; iz < n; ++iz)
+        w.add_clump(0, {(ix + 0.5) * a, (iy + 0.5) * a, (iz + 0.5) * a}, {},
+                    Vec3{uni(), uni(), uni()} * 1.0);  // m/s
+  w.prepare();
+  const double E0 = energy(w);
+  double worst = 0;
+  const int steps = 100000;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < steps; ++k) {
+    w.step();
+    if (k % 1000 == 999) worst = std::max(worst, std::abs(energy(w) / E0 - 1));
+  }
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("elastic gas: %d steps of %zu spheres (dt %.3g s = 0.2 T_R, %lld list builds) in "
+              "%.1f s; max relative energy error %.3e (tol 1e-3)\n",
+              steps, w.state().n_spheres(), w.model().stepping.dt,
+              static_cast<long long>(w.state().nb.builds), secs, worst);
+  EXPECT_LT(worst, 1e-3);
+}
+
+}  // namespace
