@@ -1,0 +1,179 @@
+// Walls (engine/core/walls.h):
+// - the rough base (cylinders along y, radius Rc, pitch 2 Rc, tops at z = 0): a frictionless
+//   sphere resting in a groove sits at the analytic height. Its centre is at distance
+//   D = Rc + r - d from both neighbouring cylinder axes, at height h = sqrt(D^2 - (p/2)^2)
+//   above them, and the two contact forces balance the weight, 2 F(d) h / D = m g, with the
+//   Hertz force of a sphere on a cylinder F = (4/3) E* sqrt(R_e) d^1.5, R_e the geometric mean
+//   of the principal radii of relative curvature, r Rc / (r + Rc) across and r along the axis
+//   (Johnson 1985, sec. 4.2). Tolerance: 1 % of the elastic sink d h/d(d) below the rigid height.
+// - the blade, a box moving in +x at its speed, pushes spheres ahead of it and lets none
+//   through (the gap under it is smaller than the spheres).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "engine/contact/registry.h"
+#include "engine/core/world.h"
+
+using namespace spreadlab;
+
+namespace {
+
+constexpr double kRc = 22.5e-6, kPitch = 45e-6;
+
+Model base_model(double r, double friction, double e = 0.3) {
+  Model m;
+  Material mat;
+  mat.friction = friction;
+  mat.restitution = e;
+  m.materials.push_back(mat);
+  m.law = contact::make_law({});
+  ClumpType t;
+  t.shape = make_clump_template({{{0, 0, 0}, r}});
+  m.types.push_back(t);
+  m.base.enabled = true;
+  m.base.radius = kRc;
+  m.base.pitch = kPitch;
+  m.base.z_axis = -kRc;
+  m.base.x_first = 0;
+  m.base.count = 20;
+  m.stepping.dt = 0.2 * rayleigh_time(std::min(r, 10e-6), mat);
+  m.stepping.gravity = {0, 0, -9.81};
+  return m;
+}
+
+class BaseRest : public ::testing::TestWithParam<double> {};  // sphere radius
+
+TEST_P(BaseRest, SphereInCylinderGrooveSitsAtAnalyticHeightWithin1PercentOfElasticSink) {
+  const double r = GetParam();
+  Model m = base_model(r, 0.0);
+  const Material mat = m.materials[0];
+  const double Estar = 1.0 / (2 * (1 - mat.nu * mat.nu) / mat.E);
+  const double mass = mat.rho * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  const double Re = std::sqrt(r * kRc / (r + kRc) * r);
+  auto height = [&](double d) {
+    const double D = kRc + r - d;
+    return std::sqrt(D * D - 0.25 * kPitch * kPitch);
+  };
+  auto excess = [&](double d) {  // vertical force of both contacts minus the weight
+    const double D = kRc + r - d;
+    return 2 * (4.0 / 3.0) * Estar * std::sqrt(Re) * std::pow(d, 1.5) * height(d) / D - mass * 9.81;
+  };
+  double lo = 0, hi = 1e-3 * r;
+  for (int it = 0; it < 200; ++it) (excess(0.5 * (lo + hi)) < 0 ? lo : hi) = 0.5 * (lo + hi);
+  const double d_an = 0.5 * (lo + hi);
+  const double z_rigid = -kRc + height(0), z_an = -kRc + height(d_an);
+  const double sink = z_rigid - z_an;
+
+  World w(std::move(m));
+  const double x_groove = 7.5 * kPitch;  // midway between cylinders 7 and 8
+  w.add_clump(0, {x_groove, 0, z_rigid});
+  w.run(20000);
+  const Vec3 p = w.state().pos[0];
+  std::printf("base r = %.3g um: z = %.9g um, analytic %.9g um (rigid %.9g um, sink %.3g nm), "
+              "error %.3f %% of the sink (tol 1 %%)\n",
+              r * 1e6, p.z * 1e6, z_an * 1e6, z_rigid * 1e6, sink * 1e9, 100 * (p.z - z_an) / sink);
+  EXPECT_LT(std::abs(p.z - z_an), 0.01 * sink);
+  EXPECT_NEAR(p.x, x_groove, 0.01 * sink);
+  EXPECT_LT(norm(w.state().vel[0]), 1e-9);
+}
+
+INSTANTIATE_TEST_SUITE_P(Radius, BaseRest, ::testing::Values(10e-6, 30e-6),
+                         [](const auto& info) {
+                           char name[16];
+                           std::snprintf(name, sizeof name, "r%dum",
+                                         static_cast<int>(info.param * 1e6 + 0.5));
+                           return std::string(name);
+                         });
+
+// With friction, a sphere set on the flank of a cylinder rolls into the groove beside it: it ends
+// touching the base, low in the groove (z = r would be on top of a cylinder). Gravity 1000 m/s^2
+// so that it gets there in 40000 steps (at 9.81 m/s^2 a 10 um roll takes ~1e5 steps more).
+TEST(Walls, SphereOnCylinderFlankRollsIntoTheGroove) {
+  const double r = 10e-6;
+  Model m = base_model(r, 0.5);
+  m.stepping.gravity = {0, 0, -1000};
+  World w(std::move(m));
+  const double phi = 0.3;  // rad from the top of cylinder 5, towards +x
+  w.add_clump(0, {5 * kPitch + (kRc + r) * std::sin(phi), 0, -kRc + (kRc + r) * std::cos(phi)});
+  w.run(40000);
+  const Vec3 p = w.state().pos[0];
+  const double k = (p.x - 0.5 * kPitch) / kPitch;  // grooves at half-integer pitch
+  EXPECT_NEAR(k, 5.0, 0.05);  // the groove between cylinders 5 and 6
+  EXPECT_LT(p.z, 0.2 * r);
+  EXPECT_NE(w.state().wall_contacts[0].key, 0u);
+}
+
+// The blade pushes a row of spheres lying on a floor (plane z = 0, friction 0.5), its lower edge
+// at 0.3 r, below their centres: none passes under it, every sphere stays ahead of the front
+// face (to within a contact overlap), and every sphere the blade has reached moves on at least
+// at the blade speed. (With the edge above a sphere's centre but below its top, or a sphere in
+// a groove of the rough base, the sphere is wedged between the edge and the base and a rigid
+// blade at constant speed squeezes it through: a jam, not a test of the wall.)
+TEST(Walls, MovingBladePushesSpheresAndLetsNoneThrough) {
+  const double r = 10e-6, U = 0.2;
+  Model m = base_model(r, 0.5);
+  m.base.enabled = false;
+  m.planes.push_back({{0, 0, 0}, {0, 0, 1}, 0});
+  m.blade.enabled = true;
+  m.blade.thickness = 100e-6;
+  m.blade.height = 200e-6;
+  m.domain.periodic_y = true;
+  m.domain.width = 60e-6;
+  World w(std::move(m));
+  State& s = w.state();
+  s.blade.x_front = 0;
+  s.blade.z_edge = 0.3 * r;
+  s.blade.target_z_edge = 0.3 * r;
+  s.blade.speed = U;
+  const int n = 5;
+  std::vector<double> x_start;
+  for (int k = 0; k < n; ++k) {
+    x_start.push_back((2 + 3 * k) * r);
+    w.add_clump(0, {x_start.back(), 30e-6, r});
+  }
+  const int steps = 40000;
+  double worst_behind = 0;  // m, largest penetration of a sphere centre behind front + r
+  for (int k = 0; k < steps; ++k) {
+    w.step();
+    if (k % 20 == 0)
+      for (size_t c = 0; c < s.n_clumps(); ++c)
+        worst_behind = std::max(worst_behind, s.blade.x_front + r - s.pos[c].x);
+  }
+  const double t = w.state().time;
+  EXPECT_NEAR(s.blade.x_front, U * t, 1e-12);
+  int reached = 0;
+  for (size_t c = 0; c < s.n_clumps(); ++c) {
+    EXPECT_GT(s.pos[c].x, s.blade.x_front) << "sphere " << c << " got through";
+    if (x_start[c] < s.blade.x_front + r) {
+      ++reached;
+      EXPECT_GT(s.vel[c].x, 0.99 * U) << "sphere " << c << " not pushed";
+    }
+  }
+  std::printf("blade: moved %.3g um, %d spheres passed by its front, largest penetration behind "
+              "the front face %.3g um (tol 0.1 r)\n",
+              s.blade.x_front * 1e6, reached, worst_behind * 1e6);
+  EXPECT_GE(reached, 3);
+  EXPECT_LT(worst_behind, 0.1 * r);
+}
+
+// The lower edge moves towards its target height at the lift speed and stops there.
+TEST(Walls, BladeEdgeMovesToTargetAtLiftSpeed) {
+  Model m = base_model(10e-6, 0.5);
+  m.blade.enabled = true;
+  World w(std::move(m));
+  w.add_clump(0, {5 * kPitch, 0, 1e-3});
+  w.state().blade.lift_speed = 0.1;
+  w.post_blade_gap(20e-6);
+  const double dt = w.model().stepping.dt;
+  w.step();
+  EXPECT_NEAR(w.state().blade.z_edge, 0.1 * dt, 1e-15);
+  EXPECT_NEAR(w.state().blade.vz, 0.1, 1e-12);
+  w.run(static_cast<int64_t>(20e-6 / (0.1 * dt)) + 10);
+  EXPECT_DOUBLE_EQ(w.state().blade.z_edge, 20e-6);
+  EXPECT_EQ(w.state().blade.vz, 0.0);
+}
+
+}  // namespace
