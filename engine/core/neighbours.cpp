@@ -149,13 +149,16 @@ bool update_neighbours(const Model& model, State& s, bool force_rebuild) {
   // pass 2: fill, sort each row, carry the history over from the old row (both sorted by j)
   std::vector<uint32_t> jj(start[n]);
   std::vector<contact::History> hist(start[n]);
-  const bool have_old = nb.valid && nb.start.size() == n + 1;
+  // the old list is reused when its spheres are a prefix of the current ones (same count, or
+  // clumps appended by World::add_clump, which keeps the indices of the spheres already there)
+  const bool have_old = nb.valid && !nb.start.empty() && nb.start.size() <= n + 1;
+  const size_t n_old = have_old ? nb.start.size() - 1 : 0;
 #pragma omp parallel for schedule(dynamic, 256)
   for (size_t i = 0; i < n; ++i) {
     uint32_t w = start[i];
     for_candidates(g, s, extra, width, i, [&](uint32_t j) { jj[w++] = j; });
     std::sort(jj.begin() + start[i], jj.begin() + start[i + 1]);
-    if (!have_old) continue;
+    if (i >= n_old) continue;
     uint32_t o = nb.start[i];
     const uint32_t oe = nb.start[i + 1];
     for (uint32_t k = start[i]; k < start[i + 1] && o < oe; ++k) {

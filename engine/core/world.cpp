@@ -43,7 +43,8 @@ int World::add_clump(int type, const Vec3& pos, const Quat& q, const Vec3& vel, 
     for (int w = 0; w < kWallSlots; ++w) s.wall_contacts.push_back({});
   }
   s.clump_first_sphere.push_back(static_cast<int>(s.n_spheres()));
-  s.nb.valid = false;
+  // the new spheres are appended: the neighbour list stays valid for the old ones (and keeps
+  // their contact history); prepare() rebuilds it for all
   ready_ = false;
   return c;
 }
@@ -51,7 +52,13 @@ int World::add_clump(int type, const Vec3& pos, const Quat& q, const Vec3& vel, 
 void World::prepare() {
   update_spheres(model_, state_);
   update_neighbours(model_, state_, !state_.nb.valid || state_.nb.start.size() != state_.n_spheres() + 1);
+  // forces of the current state for the first half-kick, without advancing the contact history
+  // (tangential springs, bonds): the next step's compute_contacts does that, once
+  const std::vector<contact::History> hist = state_.nb.hist;
+  const std::vector<WallContact> walls = state_.wall_contacts;
   compute_contacts(model_, state_);
+  state_.nb.hist = hist;
+  state_.wall_contacts = walls;
   reduce_to_clumps(model_, state_);
   ready_ = true;
 }
