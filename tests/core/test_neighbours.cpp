@@ -1,0 +1,175 @@
+// The neighbour list (engine/core/neighbours.cpp) keeps per-pair contact history:
+// - across rebuilds: forcing a rebuild every step mid-contact gives bit-identical results to a
+//   run without rebuilds (and dropping the list instead changes them: the check can fail);
+// - across the periodic boundary: a clump crossing y = W keeps its contact and history, and
+//   the contact force follows the same history as the same pair placed away from the boundary.
+// The contact: a sphere bonded by JKR to one sphere of a two-sphere clump, both moving in y,
+// the sphere also sliding slowly in x, so the Mindlin spring loads and then slides.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <vector>
+
+#include "engine/contact/registry.h"
+#include "engine/core/hash.h"
+#include "engine/core/neighbours.h"
+#include "engine/core/world.h"
+
+using namespace spreadlab;
+
+namespace {
+
+constexpr double kR = 10e-6, kW = 100e-6;
+
+Model pair_model(double skin) {
+  Model m;
+  Material mat;
+  mat.gamma = 1.4e-3;
+  mat.friction = 0.5;
+  mat.restitution = 0.5;
+  m.materials.push_back(mat);
+  m.law = contact::make_law({"jkr", "viscoelastic_e", "mindlin", "none", {}});
+  ClumpType dimer, ball;
+  dimer.shape = make_clump_template({{{0, -6e-6, 0}, kR}, {{0, 6e-6, 0}, kR}});
+  ball.shape = make_clump_template({{{0, 0, 0}, kR}});
+  m.types = {dimer, ball};
+  m.domain.periodic_y = true;
+  m.domain.width = kW;
+  m.stepping.dt = 2e-8;
+  m.stepping.gravity = {0, 0, 0};
+  m.stepping.skin = skin;
+  return m;
+}
+
+// Adds the dimer (axis along y) at y0 and the ball on top of its +y sphere, slightly pressed.
+void add_pair(World& w, double y0, double vy) {
+  // the principal x axis of the dimer is its long axis: turn it onto y
+  w.add_clump(0, {50e-6, y0, 50e-6}, axis_angle({0, 0, 1}, std::numbers::pi / 2), {0, vy, 0});
+  // the +y sphere of the dimer, wherever the template's principal frame put it
+  const State& s = w.state();
+  const Vec3 top = s.sphere_pos[0].y > s.sphere_pos[1].y ? s.sphere_pos[0] : s.sphere_pos[1];
+  w.add_clump(1, top + Vec3{0, 0, 2 * kR - 2e-9}, {}, {2e-3, vy, 0});
+}
+
+TEST(Neighbours, ForcedRebuildsMidContactKeepHistoryBitIdentical) {
+  const int steps = 3000;
+  auto run = [&](int mode) {  // 0: plain, 1: forced rebuild each step, 2: list dropped each step
+    World w(pair_model(0));
+    add_pair(w, 30e-6, 0.0);
+    w.prepare();
+    double ft_max = 0;
+    for (int k = 0; k < steps; ++k) {
+      w.step();
+      if (mode == 1) update_neighbours(w.model(), w.state(), true);
+      if (mode == 2) w.state().nb.valid = false, w.invalidate();
+      for (const auto& h : w.state().nb.hist) ft_max = std::max(ft_max, norm(h.tangential));
+    }
+    return std::make_pair(state_hash(w.state()), ft_max);
+  };
+  const auto plain = run(0), rebuilt = run(1), dropped = run(2);
+  std::printf("rebuild: hash plain %s, rebuilt every step %s, list dropped %s; max |d_t| %.3g m\n",
+              hash_hex(plain.first).c_str(), hash_hex(rebuilt.first).c_str(),
+              hash_hex(dropped.first).c_str(), plain.second);
+  EXPECT_GT(plain.second, 0.0);  // the tangential history was loaded
+  EXPECT_EQ(plain.first, rebuilt.first);
+  EXPECT_NE(plain.first, dropped.first);  // losing the history shows
+}
+
+// Adding clumps mid-run (pouring, insertion) appends spheres; the contacts of the clumps already
+// there must keep their history. The pair's tangential displacement right after the (far away,
+// never touching) clump is added, and the pair's motion after, match a run without it: the only
+// difference allowed is the first half-kick after the addition, whose forces World::prepare()
+// recomputes (relative 1e-6).
+TEST(Neighbours, AddingAClumpMidContactKeepsTheOtherContactsHistory) {
+  struct Out {
+    double dt_after_add;  // m, |tangential displacement| of the pair one step after the addition
+    double dt_scale;      // m, its largest value before
+    Vec3 dpos;            // m, ball relative to dimer at the end
+    Vec3 vrel;            // m/s, ball velocity relative to the dimer at the end
+  };
+  auto run = [&](bool add) {
+    World w(pair_model(0));
+    add_pair(w, 30e-6, 0.0);
+    Out o{0, 0, {}, {}};
+    const State& s = w.state();
+    for (int k = 0; k < 1500; ++k) {
+      w.step();
+      for (const auto& h : s.nb.hist) o.dt_scale = std::max(o.dt_scale, norm(h.tangential));
+    }
+    if (add) w.add_clump(1, {50e-6, 30e-6, 500e-6});
+    w.step();
+    for (size_t e = 0; e < s.nb.size(); ++e)
+      if (s.nb.touching[e]) o.dt_after_add = std::max(o.dt_after_add, norm(s.nb.hist[e].tangential));
+    w.run(1500);
+    o.dpos = s.pos[1] - s.pos[0];
+    o.vrel = s.vel[1] - s.vel[0];
+    return o;
+  };
+  const Out plain = run(false), added = run(true);
+  std::printf("add_clump: |d_t| after the addition %.6e m (without %.6e m, scale %.3e m); end "
+              "relative velocity difference %.3e of %.3e m/s\n",
+              added.dt_after_add, plain.dt_after_add, plain.dt_scale, norm(added.vrel - plain.vrel),
+              norm(plain.vrel));
+  ASSERT_GT(plain.dt_scale, 0.0);
+  EXPECT_LT(std::abs(added.dt_after_add - plain.dt_after_add), 1e-6 * plain.dt_scale);
+  EXPECT_LT(norm(added.dpos - plain.dpos), 1e-6 * 2e-9);  // of the pair's overlap
+  EXPECT_LT(norm(added.vrel - plain.vrel), 1e-6 * norm(plain.vrel));
+}
+
+struct Trace {
+  std::vector<Vec3> force;  // N, contact force on the ball per step
+  std::vector<double> dt_mag;  // m, |tangential displacement| of the listed pair
+  int crossings = 0;        // steps where a sphere's y wrapped
+  long builds = 0;
+};
+
+Trace trace(double y0, int steps) {
+  World w(pair_model(0));
+  add_pair(w, y0, 0.5);
+  w.prepare();
+  Trace t;
+  const State& s = w.state();
+  double prev_y = s.pos[0].y;
+  for (int k = 0; k < steps; ++k) {
+    w.step();
+    t.force.push_back(s.sphere_force[2]);
+    double d = 0;
+    for (size_t e = 0; e < s.nb.size(); ++e)
+      if (s.nb.touching[e]) d = std::max(d, norm(s.nb.hist[e].tangential));
+    t.dt_mag.push_back(d);
+    if (std::abs(s.pos[0].y - prev_y) > 0.5 * kW) ++t.crossings;
+    prev_y = s.pos[0].y;
+  }
+  t.builds = s.nb.builds;
+  return t;
+}
+
+TEST(Neighbours, ClumpCrossingPeriodicBoundaryKeepsContactAndHistory) {
+  const int steps = 6000;  // 1.2e-4 s at 0.5 m/s: 60 um of travel
+  const Trace cross = trace(kW - 25e-6, steps);  // crosses y = W after ~25 um
+  const Trace away = trace(0.5 * kW - 25e-6, steps);
+  ASSERT_GE(cross.crossings, 1);
+  ASSERT_EQ(away.crossings, 0);
+  double fmax = 0, worst = 0, dmax = 0, worst_d = 0;
+  for (int k = 0; k < steps; ++k) {
+    fmax = std::max(fmax, norm(away.force[k]));
+    dmax = std::max(dmax, away.dt_mag[k]);
+  }
+  int lost = 0;
+  for (int k = 0; k < steps; ++k) {
+    worst = std::max(worst, norm(cross.force[k] - away.force[k]));
+    worst_d = std::max(worst_d, std::abs(cross.dt_mag[k] - away.dt_mag[k]));
+    if (norm(cross.force[k]) == 0) ++lost;
+  }
+  std::printf("periodic: %d crossing(s), %ld list builds; max force difference %.3e of %.3e N, "
+              "history difference %.3e of %.3e m, %d steps without contact (tol 1e-6 rel)\n",
+              cross.crossings, cross.builds, worst, fmax, worst_d, dmax, lost);
+  EXPECT_GT(dmax, 0.0);
+  EXPECT_EQ(lost, 0);
+  EXPECT_LT(worst, 1e-6 * fmax);
+  EXPECT_LT(worst_d, 1e-6 * dmax);
+}
+
+}  // namespace
