@@ -227,3 +227,39 @@ TEST(PowderShapes, LoadErrorsNameTheFile) {
   cls.replace(cat, 9, "\"class\":7");
   expect_load_error(write_temp("cls.json", cls), "is not in 0..3");
 }
+
+TEST(PowderShapes, EachTemplateIsOneConnectedBody) {
+  for (const auto& cls : stored().classes)
+    for (const auto& t : cls) {
+      const size_t n = t.spheres.size();
+      std::vector<int> reached(n, 0);
+      std::vector<size_t> todo = {0};
+      reached[0] = 1;
+      while (!todo.empty()) {
+        const size_t i = todo.back();
+        todo.pop_back();
+        for (size_t j = 0; j < n; ++j)
+          if (!reached[j] && norm(t.spheres[i].centre - t.spheres[j].centre) <
+                                 0.98 * (t.spheres[i].radius + t.spheres[j].radius)) {
+            reached[j] = 1;
+            todo.push_back(j);
+          }
+      }
+      for (size_t j = 0; j < n; ++j) EXPECT_TRUE(reached[j]) << t.cls << " " << t.index << " sphere " << j;
+    }
+}
+
+// Another seed meets the same targets: the generator, not one lucky draw, sets the statistics.
+TEST(PowderShapes, AnotherSeedMeetsTheTargets) {
+  const ShapeSet s = generate_shapes(7);
+  double ar[4] = {};
+  for (const auto& cls : s.classes)
+    for (const auto& t : cls) {
+      ar[t.cls] += t.aspect_ratio / cls.size();
+      EXPECT_GE(t.min_radius * s.class_edges[t.cls], 5e-6 * (1 - 1e-9));
+    }
+  for (int c = 1; c < 4; ++c) EXPECT_GT(ar[c], ar[c - 1]);
+  std::vector<double> dv;
+  for (const auto& p : sample_powder(20000, Psd::paper(), s, 3)) dv.push_back(s.classes[p.cls][p.shape].dv_over_da * p.d_a);
+  EXPECT_NEAR(cube_mean_root(dv) / 33.4e-6, 1.0, 0.03);
+}
