@@ -96,3 +96,62 @@ TEST(Forces, ElasticFrictionlessGasOf1000SpheresKeepsTotalEnergyWithin0p1Percent
 }
 
 }  // namespace
+
+namespace {
+
+// Total linear and angular momentum (about the origin) of all clumps.
+std::pair<Vec3, Vec3> momenta(const World& w) {
+  Vec3 P, L;
+  const State& s = w.state();
+  for (size_t c = 0; c < s.n_clumps(); ++c) {
+    const double m = w.model().types[static_cast<size_t>(s.clump_type[c])].mass;
+    P += m * s.vel[c];
+    L += m * cross(s.pos[c], s.vel[c]) + s.angmom[c];
+  }
+  return {P, L};
+}
+
+// Oblique, spinning impacts of two multi-sphere clumps with friction, damping, JKR and rolling
+// resistance: contact forces act at one contact point on both clumps and rolling torques are
+// equal and opposite, so linear and angular momentum are conserved (relative 1e-9); this checks
+// the lever arms of the force stage and reduce_to_clumps.
+class ClumpImpact : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ClumpImpact, ObliqueSpinningClumpImpactConservesLinearAndAngularMomentumWithin1e9) {
+  Model m;
+  Material mat;
+  mat.gamma = 2.0;  // strong cohesion: the clumps stick, then roll and twist on each other
+  mat.rolling_friction = 0.1;
+  m.materials.push_back(mat);
+  m.law = contact::make_law({"jkr", "viscoelastic_e", "mindlin", GetParam(), {}});
+  ClumpType a, b;
+  a.shape = make_clump_template({{{0, 0, 0}, 10e-6}, {{12e-6, 3e-6, 0}, 7e-6}, {{-3e-6, 9e-6, 2e-6}, 6e-6}});
+  b.shape = make_clump_template({{{0, 0, 0}, 8e-6}, {{0, 0, 11e-6}, 8e-6}});
+  m.types = {a, b};
+  m.stepping.gravity = {0, 0, 0};
+  m.stepping.dt = 1e-8;
+  World w(std::move(m));
+  w.add_clump(0, {0, 0, 0}, axis_angle(Vec3{0, 0.6, 0.8}, 0.7), {0.3, 0.05, 0}, {2e4, -1e4, 3e4});
+  w.add_clump(1, {32e-6, 6e-6, 4e-6}, axis_angle(Vec3{1, 0, 0}, 1.1), {-0.3, 0, 0.02}, {0, 5e4, -2e4});
+  w.prepare();
+  const auto [P0, L0] = momenta(w);
+  const double mv = w.model().types[0].mass * 0.3;  // momentum scale
+  double worst_P = 0, worst_L = 0, contact_steps = 0;
+  for (int k = 0; k < 4000; ++k) {
+    w.step();
+    for (uint8_t t : w.state().nb.touching) contact_steps += t;
+    const auto [P, L] = momenta(w);
+    worst_P = std::max(worst_P, norm(P - P0) / mv);
+    worst_L = std::max(worst_L, norm(L - L0) / (mv * 30e-6));
+  }
+  std::printf("clump impact (%s rolling): %g contact-steps, momentum error %.2e, angular momentum "
+              "error %.2e (tol 1e-9)\n",
+              GetParam().c_str(), contact_steps, worst_P, worst_L);
+  EXPECT_GT(contact_steps, 1000);  // a lasting (bonded) contact
+  EXPECT_LT(worst_P, 1e-9);
+  EXPECT_LT(worst_L, 1e-9);
+}
+
+INSTANTIATE_TEST_SUITE_P(Rolling, ClumpImpact, ::testing::Values("none", "cdt", "epsd"));
+
+}  // namespace
