@@ -20,7 +20,7 @@ Normal jkr_normal(const PairParams& p, const Geom& g, History& h) {
   if (!(h.bonded & 1u)) {
     if (g.overlap <= 0) return out;  // not touching, no bond
     h.bonded |= 1u;                  // bond forms on touch
-  } else if (g.overlap < jkr::critical_overlap(g.Rstar, p.gamma, p.Estar)) {
+  } else if (g.overlap < 0 && g.overlap < jkr::critical_overlap(g.Rstar, p.gamma, p.Estar)) {
     h.bonded &= ~1u;                 // bond breaks
     return out;
   }

@@ -18,7 +18,8 @@ inline Vec3 omega_of(const Quat& q, const Vec3& L, const Vec3& I) {
 inline void rotate_about(int axis, double h, const Vec3& I, Quat& q, Vec3& lb) {
   const double w = (axis == 0 ? lb.x / I.x : axis == 1 ? lb.y / I.y : lb.z / I.z);
   const double ang = w * h;
-  const double c = std::cos(ang), s = std::sin(ang);
+  double s, c;
+  sin_cos(ang, s, c);
   // the body turns by +ang about the axis, so body components of L turn by -ang
   Vec3 nl = lb;
   if (axis == 0) {
@@ -32,7 +33,8 @@ inline void rotate_about(int axis, double h, const Vec3& I, Quat& q, Vec3& lb) {
     nl.y = -s * lb.x + c * lb.y;
   }
   lb = nl;
-  const double hs = std::sin(0.5 * ang), hc = std::cos(0.5 * ang);
+  double hs, hc;
+  sin_cos(0.5 * ang, hs, hc);
   const Quat r = axis == 0 ? Quat{hc, hs, 0, 0} : axis == 1 ? Quat{hc, 0, hs, 0} : Quat{hc, 0, 0, hs};
   q = q * r;
 }

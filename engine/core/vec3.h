@@ -45,10 +45,25 @@ inline Quat normalized(const Quat& q) {
   return {q.w * s, q.x * s, q.y * s, q.z * s};
 }
 
+// sin and cos of x; for |x| < 2e-2 (every rotation per time step in practice) by their
+// Taylor series to x^9 / x^8, whose truncation error (< 3e-20) is below double rounding, so
+// the result equals libm's to the last bit or so, and is far cheaper.
+inline void sin_cos(double x, double& s, double& c) {
+  if (std::abs(x) < 2e-2) {
+    const double x2 = x * x;
+    s = x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0))));
+    c = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0 * (1.0 - x2 / 56.0)));
+  } else {
+    s = std::sin(x);
+    c = std::cos(x);
+  }
+}
+
 // Rotation of angle `angle` (rad) about unit axis `axis`.
 inline Quat axis_angle(const Vec3& axis, double angle) {
-  const double h = 0.5 * angle, s = std::sin(h);
-  return {std::cos(h), axis.x * s, axis.y * s, axis.z * s};
+  double s, c;
+  sin_cos(0.5 * angle, s, c);
+  return {c, axis.x * s, axis.y * s, axis.z * s};
 }
 
 // Rotate v by q: world = R(q) * body.
