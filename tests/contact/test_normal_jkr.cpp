@@ -277,6 +277,32 @@ TEST(JkrImpact, SticksAt0p85AndReboundsAt1p15TheCriticalVelocity) {
   EXPECT_NEAR(v_out / expect, 1.0, 0.05);
 }
 
+// Two equal spheres (m* = m/2, R* = R/2): the same energy balance with the pair's m* and R*.
+bool pair_rebounds(double v) {
+  Model m = sphere_model(kR, sticky(1.0), {"jkr", "viscoelastic_e", "mindlin", "none", {}});
+  World w(std::move(m));
+  w.add_clump(0, {-kR - 1e-9, 0, 0}, {}, {0.5 * v, 0, 0});
+  w.add_clump(0, {kR + 1e-9, 0, 0}, {}, {-0.5 * v, 0, 0});
+  bool touched = false;
+  long bonded_steps = 0;
+  for (int k = 0; k < 400000 && bonded_steps < 20000; ++k) {
+    w.step();
+    const bool bonded = w.state().nb.size() > 0 && w.state().nb.hist[0].bonded;
+    if (bonded) {
+      touched = true;
+      ++bonded_steps;
+    }
+    if (touched && !bonded) return w.state().vel[1].x - w.state().vel[0].x > 0;
+  }
+  return false;
+}
+
+TEST(JkrImpact, SpherePairSticksAt0p85AndReboundsAt1p15TheCriticalVelocity) {
+  const double vs = sticking_velocity(0.5 * sphere_mass(kR, sticky().rho), 0.5 * kR);
+  EXPECT_FALSE(pair_rebounds(0.85 * vs)) << "v_s = " << vs;
+  EXPECT_TRUE(pair_rebounds(1.15 * vs)) << "v_s = " << vs;
+}
+
 TEST(JkrImpact, BisectedCriticalStickingVelocityWithin15PercentOfTheory) {
   const double vs = sticking_velocity(sphere_mass(kR, sticky().rho), kR);
   double lo = 0.5 * vs, hi = 2 * vs;

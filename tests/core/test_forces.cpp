@@ -152,6 +152,7 @@ TEST_P(ClumpImpact, ObliqueSpinningClumpImpactConservesLinearAndAngularMomentumW
   EXPECT_LT(worst_L, 1e-9);
 }
 
-INSTANTIATE_TEST_SUITE_P(Rolling, ClumpImpact, ::testing::Values("none", "cdt", "epsd"));
+INSTANTIATE_TEST_SUITE_P(Rolling, ClumpImpact, ::testing::Values("none", "cdt", "epsd"),
+                         [](const auto& info) { return info.param; });
 
 }  // namespace
