@@ -34,3 +34,4 @@ endif()
 # Benchmark (a plain timing loop, not a test): bench_render [--sizes 10000,50000,100000] ...
 add_executable(bench_render bench/bench_render.cpp)
 target_link_libraries(bench_render PRIVATE spreadlab_render)
+add_subdirectory(engine_view)

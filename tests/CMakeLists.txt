@@ -1,7 +1,7 @@
 # Tests mirror the source folders: tests/<folder>/ holds the tests of engine/<folder>/ (or
 # render/, app/). Each sub-folder adds one GoogleTest executable registered with CTest.
 include(GoogleTest)
-foreach(sub util analysis contact core scene record gap render app)
+foreach(sub util analysis contact core scene record gap render render_engine app)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()
