@@ -8,6 +8,7 @@
 #include <toml++/toml.h>
 
 #include "engine/util/errors.h"
+#include "engine/util/printable.h"
 
 namespace spreadlab::scene {
 
@@ -40,12 +41,22 @@ std::string fmt_double(double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.17g", v);
   std::string s = buf;
-  // shortest representation that round-trips
+  // the shortest representation that round-trips; plain decimals for everyday magnitudes
   for (int prec = 1; prec <= 17; ++prec) {
     std::snprintf(buf, sizeof buf, "%.*g", prec, v);
     if (std::strtod(buf, nullptr) == v) {
       s = buf;
       break;
+    }
+  }
+  const double a = std::abs(v);
+  if (s.find('e') != std::string::npos && a >= 1e-3 && a < 1e7) {
+    for (int dec = 0; dec <= 17; ++dec) {
+      std::snprintf(buf, sizeof buf, "%.*f", dec, v);
+      if (std::strtod(buf, nullptr) == v) {
+        s = buf;
+        break;
+      }
     }
   }
   if (s.find_first_of(".eEn") == std::string::npos) s += ".0";  // keep it a TOML float
@@ -60,6 +71,13 @@ std::string toml_value(const Value& v) {
     std::string operator()(const std::string& s) const {
       std::string o = "\"";
       for (char c : s) {
+        const unsigned char u = static_cast<unsigned char>(c);
+        if (u < 0x20 || u == 0x7f) {  // control characters must be escaped in a TOML string
+          char esc[8];
+          std::snprintf(esc, sizeof esc, "\\u%04X", u);
+          o += esc;
+          continue;
+        }
         if (c == '"' || c == '\\') o += '\\';
         o += c;
       }
@@ -108,7 +126,7 @@ Value convert(const KeySpec& spec, const toml::node& node, const std::string& wh
             std::find(spec.choices.begin(), spec.choices.end(), *s) == spec.choices.end()) {
           std::string c;
           for (const auto& x : spec.choices) c += (c.empty() ? "" : ", ") + x;
-          throw bad("'" + *s + "' is not one of: " + c);
+          throw bad("'" + printable(*s) + "' is not one of: " + c);
         }
         return *s;
       }
@@ -141,9 +159,20 @@ void walk(const toml::table& t, const std::string& prefix, const std::string& fi
       for (const auto& spec : schema())
         if (spec.key.rfind(key + ".", 0) == 0) known_section = true;
       if (!known_section) {
-        const std::string dym = did_you_mean(key);
-        throw InputError(where + ": unknown section [" + key + "]" +
-                         (dym.empty() ? "" : " (did you mean '" + dym.substr(0, dym.find('.')) + "'?)"));
+        // The closest section: a misspelt section name is compared with the section names
+        // (the whole keys are too far from it), a misspelt "section.key" path with the keys.
+        std::string dym;
+        if (key.size() <= 200) {
+          size_t best = 1000;
+          for (const auto& spec : schema()) {
+            const std::string sec = spec.key.substr(0, spec.key.rfind('.'));
+            const size_t d = edit_distance(key, sec);
+            if (d < best) best = d, dym = sec;
+          }
+          if (best > std::max<size_t>(2, key.size() / 4)) dym.clear();
+        }
+        throw InputError(where + ": unknown section [" + printable(key) + "]" +
+                         (dym.empty() ? "" : " (did you mean '" + dym + "'?)"));
       }
       walk(*sub, key, file, values);
       continue;
@@ -151,7 +180,7 @@ void walk(const toml::table& t, const std::string& prefix, const std::string& fi
     const KeySpec* spec = find_key(key);
     if (!spec) {
       const std::string dym = did_you_mean(key);
-      throw InputError(where + ": unknown key '" + key + "'" +
+      throw InputError(where + ": unknown key '" + printable(key) + "'" +
                        (dym.empty() ? "" : " (did you mean '" + dym + "'?)"));
     }
     values[key] = convert(*spec, node, where);
@@ -161,6 +190,7 @@ void walk(const toml::table& t, const std::string& prefix, const std::string& fi
 }  // namespace
 
 std::string did_you_mean(const std::string& key) {
+  if (key.size() > 200) return "";  // nothing is close; spares an O(n^2) distance per key
   std::string best;
   size_t bd = 1000;
   for (const auto& s : schema()) {
@@ -185,7 +215,7 @@ Scene Scene::parse(const std::string& text, const std::string& origin) {
     t = toml::parse(text, origin);
   } catch (const toml::parse_error& e) {
     throw InputError(origin + ":" + std::to_string(e.source().begin.line) + ": TOML syntax error: " +
-                     std::string(e.description()));
+                     printable(e.description(), 200));
   }
   walk(t, "", origin, sc.values_);
   return sc;
@@ -208,7 +238,7 @@ void Scene::set_value(const std::string& key, const Value& v, const std::string&
   const KeySpec* spec = find_key(key);
   if (!spec) {
     const std::string dym = did_you_mean(key);
-    throw InputError(origin + ": unknown key '" + key + "'" + (dym.empty() ? "" : " (did you mean '" + dym + "'?)"));
+    throw InputError(origin + ": unknown key '" + printable(key) + "'" + (dym.empty() ? "" : " (did you mean '" + dym + "'?)"));
   }
   // route through TOML conversion for the same checks
   const std::string text = "v = " + toml_value(v);
@@ -218,14 +248,14 @@ void Scene::set_value(const std::string& key, const Value& v, const std::string&
 
 void Scene::set(const std::string& assignment) {
   const size_t eq = assignment.find('=');
-  const std::string origin = "--set " + assignment;
+  const std::string origin = "--set " + printable(assignment);
   if (eq == std::string::npos || eq == 0)
     throw InputError(origin + ": expected KEY=VALUE");
   const std::string key = assignment.substr(0, eq), val = assignment.substr(eq + 1);
   const KeySpec* spec = find_key(key);
   if (!spec) {
     const std::string dym = did_you_mean(key);
-    throw InputError(origin + ": unknown key '" + key + "'" + (dym.empty() ? "" : " (did you mean '" + dym + "'?)"));
+    throw InputError(origin + ": unknown key '" + printable(key) + "'" + (dym.empty() ? "" : " (did you mean '" + dym + "'?)"));
   }
   toml::table t;
   try {

@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# The main job: installs what it needs, builds, runs the demo spreading case
+# (assets/scenes/demo.toml), analyses it and renders frames and a movie of it, headless.
+# Output: runs/demo/ (run directory), runs/demo/analysis/ (plots, summary), runs/demo/render/.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/deps.sh
+bash scripts/build.sh
+out=${1:-runs/demo}
+./build/bin/spreadlab run assets/scenes/demo.toml --out "$out"
+./build/bin/spreadlab analyze "$out"
+if ./build/bin/spreadlab render --help >/dev/null 2>&1; then
+  ./build/bin/spreadlab render "$out" --out "$out/render" --movie
+fi
+echo
+echo "done: run directory $out, analysis in $out/analysis, frames and movie in $out/render"

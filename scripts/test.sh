@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Builds and runs every test: installs what it needs, builds Release with tests, runs ctest
+# (unit and physics tests, the CLI bad-input battery, headless rendering, the window under
+# Xvfb), then the AddressSanitizer + UndefinedBehaviorSanitizer build of the test suite.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/deps.sh
+bash scripts/build.sh -DSPREADLAB_TESTS=ON
+export SPREADLAB_CACHE="${SPREADLAB_CACHE:-$PWD/build/cache}"
+(cd build && ctest --output-on-failure -j1 --timeout 900)
+if [ -x scripts/sanitize-tests.sh ] || [ -f scripts/sanitize-tests.sh ]; then
+  bash scripts/sanitize-tests.sh
+fi

@@ -1,0 +1,107 @@
+// Scene files: defaults, validation errors naming file/line/key, --set overrides, the written
+// scene.toml round trip, and the derived surface energy of paper Eq. 4.
+#include <cmath>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "engine/scene/scene.h"
+#include "engine/scene/spreading_case.h"
+#include "engine/util/errors.h"
+
+using spreadlab::InputError;
+using spreadlab::scene::Scene;
+
+namespace {
+std::string error_of(const std::string& text) {
+  try {
+    Scene::parse(text, "s.toml");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(SceneSchema, EveryKeyHasADocumentedDefaultWithinItsRange) {
+  for (const auto& k : spreadlab::scene::schema()) {
+    EXPECT_FALSE(k.doc.empty()) << k.key;
+    EXPECT_NE(k.key.find('.'), std::string::npos) << k.key;
+  }
+  const Scene s;  // constructing and reading every default must work
+  EXPECT_DOUBLE_EQ(s.num("blade.gap_over_D"), 1.5);
+  EXPECT_DOUBLE_EQ(s.num("blade.speed"), 0.08);
+  EXPECT_EQ(s.integer("run.seed"), 1);
+}
+
+TEST(SceneSchema, UnknownKeyNamesFileLineAndSuggestsTheClosestKey) {
+  const std::string e = error_of("[blade]\nspeed = 0.1\ngapp_over_D = 2.0\n");
+  EXPECT_NE(e.find("s.toml:3"), std::string::npos) << e;
+  EXPECT_NE(e.find("blade.gapp_over_D"), std::string::npos) << e;
+  EXPECT_NE(e.find("did you mean 'blade.gap_over_D'"), std::string::npos) << e;
+}
+
+TEST(SceneSchema, UnknownSectionIsAnError) {
+  const std::string e = error_of("[blad]\nspeed = 0.1\n");
+  EXPECT_NE(e.find("unknown section [blad]"), std::string::npos) << e;
+}
+
+TEST(SceneSchema, WrongTypeOutOfRangeAndNonFiniteNameTheKey) {
+  EXPECT_NE(error_of("[blade]\nspeed = \"fast\"\n").find("key 'blade.speed': must be a number"), std::string::npos);
+  EXPECT_NE(error_of("[blade]\nspeed = -1.0\n").find("key 'blade.speed': value -1 out of range"), std::string::npos);
+  EXPECT_NE(error_of("[blade]\nspeed = nan\n").find("key 'blade.speed': must be finite"), std::string::npos);
+  EXPECT_NE(error_of("[blade]\nspeed = inf\n").find("must be finite"), std::string::npos);
+  EXPECT_NE(error_of("[powder]\nclumps = 2.5\n").find("key 'powder.clumps': must be an integer"), std::string::npos);
+  EXPECT_NE(error_of("[powder]\nshape = \"cubes\"\n").find("'cubes' is not one of: clumps, spheres"),
+            std::string::npos);
+  EXPECT_NE(error_of("[blade\n").find("TOML syntax error"), std::string::npos);
+}
+
+TEST(SceneSchema, SetOverridesAnyKeyWithTheSameChecks) {
+  Scene s;
+  s.set("blade.gap_over_D=2.5");
+  s.set("powder.shape=spheres");  // a bare word is a string
+  s.set("run.seed=7");
+  EXPECT_DOUBLE_EQ(s.num("blade.gap_over_D"), 2.5);
+  EXPECT_EQ(s.str("powder.shape"), "spheres");
+  EXPECT_EQ(s.integer("run.seed"), 7);
+  EXPECT_THROW(s.set("blade.gap_over_D=-3"), InputError);
+  EXPECT_THROW(s.set("blade.gapover_D=2"), InputError);
+  EXPECT_THROW(s.set("no_equals_sign"), InputError);
+}
+
+TEST(SceneSchema, WrittenSceneParsesBackToTheSameValues) {
+  Scene s;
+  s.set("blade.gap_over_D=2.25");
+  s.set("powder.psd_um=[10, 20, 30]");
+  s.set("powder.psd_cdf=[0, 0.5, 1]");
+  const std::string text = s.to_toml({{"material", {"gamma used = ..."}}});
+  const Scene back = Scene::parse(text, "written.toml");
+  EXPECT_EQ(back.hash_of({""}), s.hash_of({""}));
+  EXPECT_NE(text.find("# derived: gamma used"), std::string::npos);
+  EXPECT_NE(text.find("gap_over_D = 2.25  #"), std::string::npos);
+}
+
+TEST(SceneSchema, SurfaceEnergyFollowsPaperEq4) {
+  // 9 mJ/m^2 at 211 GPa -> (2.1/211)^(2/5) x 9 = 1.43 mJ/m^2 at 2.1 GPa (paper: 1.4)
+  Scene s;
+  const double g = spreadlab::scene::scaled_gamma(s, 2.1e9);
+  EXPECT_NEAR(g, 9e-3 * std::pow(2.1 / 211.0, 0.4), 1e-12);
+  EXPECT_NEAR(g, 1.4e-3, 0.05e-3);
+  s.set("material.scale_gamma=false");
+  EXPECT_DOUBLE_EQ(spreadlab::scene::scaled_gamma(s, 2.1e9), 9e-3);
+  s.set("material.cohesion_multiplier=2");
+  EXPECT_DOUBLE_EQ(spreadlab::scene::scaled_gamma(s, 2.1e9), 18e-3);
+}
+
+TEST(SceneSchema, PresetsLoadAndTheirGeometryFits) {
+  for (const char* name : {"ci", "demo", "paper", "paper-lite"}) {
+    const std::string path = std::string(SPREADLAB_SOURCE_DIR) + "/assets/scenes/" + name + ".toml";
+    Scene s;
+    ASSERT_NO_THROW(s = Scene::load(path)) << path;
+    // domain long enough: blade start + layer + blade thickness + heap
+    const double need = s.num("blade.start_over_D") + s.num("run.layer_length_over_D") +
+                        s.num("blade.thickness_over_D") + s.num("bed.heap_length_over_D");
+    EXPECT_LE(need, s.num("domain.length_over_D")) << name;
+  }
+}
