@@ -1,0 +1,152 @@
+// The effects table: ONE ENTRY PER EFFECT (see effects.h for the conventions).
+#include "engine/gap/effects.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "engine/util/errors.h"
+
+namespace spreadlab::gap {
+
+namespace {
+
+using scene::Scene;
+
+// An effect whose strength is the value of one numeric key.
+Effect key_effect(const char* name, const char* key, const char* doc, double off, double lo, double hi,
+                  bool log_scale = false) {
+  Effect e;
+  e.name = name;
+  e.keys = {key};
+  e.strength_doc = doc;
+  e.off = off;
+  e.lo = lo;
+  e.hi = hi;
+  e.log_scale = log_scale;
+  const std::string k = key;
+  e.apply = [k](Scene& s, double v) { s.set_value(k, v, "gap effect"); };
+  e.baseline = [k](const Scene& s) { return s.num(k); };
+  return e;
+}
+
+std::vector<Effect> make_table() {
+  std::vector<Effect> t;
+  // 8.1 rolling resistance (contact.rolling chooses epsd | cdt; active when mu_r > 0)
+  t.push_back(key_effect("rolling_resistance", "material.rolling_friction",
+                         "rolling friction coefficient mu_r (-)", 0.0, 0.0, 0.3));
+  // 8.2 cohesion level: multiplier of the (Eq. 4 scaled) surface energy
+  t.push_back(key_effect("cohesion", "material.cohesion_multiplier",
+                         "surface-energy multiplier (-), pull-off force 3 pi gamma R* scales with it", 1.0, 0.5,
+                         8.0, true));
+  // 8.3 shape: volume-equivalent spheres (0) or the multi-sphere templates (1); discrete
+  {
+    Effect e;
+    e.name = "sphericity";
+    e.keys = {"powder.shape"};
+    e.strength_doc = "shape irregularity: 0 = volume-equivalent spheres, 1 = the multi-sphere clumps (discrete)";
+    e.off = 1.0;
+    e.lo = 0.0;
+    e.hi = 1.0;
+    e.discrete = true;
+    e.apply = [](Scene& s, double v) { s.set_value("powder.shape", std::string(v < 0.5 ? "spheres" : "clumps"), "gap effect"); };
+    e.baseline = [](const Scene& s) { return s.str("powder.shape") == "spheres" ? 0.0 : 1.0; };
+    t.push_back(e);
+  }
+  // 8.4 fines missed by imaging
+  t.push_back(key_effect("fines", "powder.fines_fraction", "number fraction of fines below 15 um (-)", 0.0, 0.0, 0.3));
+  // 8.5 stiffness: a multiple of the scene's E (gamma follows by Eq. 4 when scale_gamma)
+  {
+    Effect e;
+    e.name = "stiffness";
+    e.keys = {"material.E"};
+    e.strength_doc = "multiplier of the scene's Young's modulus (-); gamma follows by Eq. 4 if material.scale_gamma";
+    e.off = 1.0;
+    e.lo = 0.3;
+    e.hi = 10.0;
+    e.log_scale = true;
+    e.apply = [](Scene& s, double v) { s.set_value("material.E", s.num("material.E") * v, "gap effect"); };
+    e.baseline = [](const Scene&) { return 1.0; };
+    t.push_back(e);
+  }
+  // 8.7 capillary bridges (Willett et al. 2000, engine/contact/capillary.cpp)
+  t.push_back(key_effect("capillary", "contact.liquid_volume", "liquid volume per bridge (m^3)", 0.0, 0.0, 2e-16));
+  // 8.8 base friction
+  {
+    Effect e = key_effect("base_friction", "walls.base_friction", "particle-base friction coefficient (-)", 0.5, 0.1, 1.0);
+    e.baseline = [](const Scene& s) {
+      const double b = s.num("walls.base_friction");
+      return b >= 0 ? b : s.num("material.friction");
+    };
+    t.push_back(e);
+  }
+  return t;
+}
+
+}  // namespace
+
+std::vector<double> Effect::grid(const Scene& base, int n_extra) const {
+  const double b = baseline ? baseline(base) : off;
+  std::vector<double> g{b};
+  if (discrete) {
+    g = {lo, hi};
+  } else {
+    for (int k = 0; k < n_extra; ++k) {
+      const double f = n_extra == 1 ? 1.0 : static_cast<double>(k) / (n_extra - 1);
+      g.push_back(log_scale ? lo * std::pow(hi / lo, f) : lo + (hi - lo) * f);
+    }
+  }
+  std::sort(g.begin(), g.end());
+  std::vector<double> u;
+  const double tol = 1e-3 * (log_scale ? 1.0 : (hi - lo));
+  for (double v : g)
+    if (u.empty() || (log_scale ? std::abs(std::log(v / u.back())) : std::abs(v - u.back())) > tol) u.push_back(v);
+  return u;
+}
+
+const std::vector<Effect>& effects() {
+  static const std::vector<Effect> t = make_table();
+  return t;
+}
+
+const Effect* find_effect(const std::string& name) {
+  for (const auto& e : effects())
+    if (e.name == name) return &e;
+  return nullptr;
+}
+
+std::vector<std::string> effect_names() {
+  std::vector<std::string> n;
+  for (const auto& e : effects()) n.push_back(e.name);
+  return n;
+}
+
+std::vector<const Effect*> parse_effect_list(const std::string& csv) {
+  std::vector<const Effect*> out;
+  if (csv.empty() || csv == "all") {
+    for (const auto& e : effects()) out.push_back(&e);
+    return out;
+  }
+  std::stringstream ss(csv);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (item.empty()) continue;
+    const Effect* e = find_effect(item);
+    if (!e) {
+      std::string known;
+      for (const auto& n : effect_names()) known += (known.empty() ? "" : ", ") + n;
+      throw InputError("--effects: unknown effect '" + item + "' (known: " + known + ")");
+    }
+    if (std::find(out.begin(), out.end(), e) == out.end()) out.push_back(e);
+  }
+  if (out.empty()) throw InputError("--effects: no effect named");
+  return out;
+}
+
+Scene with_effect(const Scene& base, const Effect& e, double s) {
+  Scene out = base;
+  e.apply(out, s);
+  return out;
+}
+
+}  // namespace spreadlab::gap

@@ -1,0 +1,57 @@
+// The candidate effects of the sim-to-real diagnosis (physics.md section 8, gap-diagnosis.md):
+// each is an engine feature switched and scaled by scene keys, with ONE strength parameter, its
+// off value (the paper baseline) and a plausible range. The table is effects.cpp: adding an
+// effect = one entry there (name, keys, strength, off, range, how the strength sets the keys).
+//
+// Strength conventions (what `strength` means per effect; see effects.cpp):
+//   rolling_resistance  material.rolling_friction = s            off 0    [0, 0.3]
+//   cohesion            material.cohesion_multiplier = s         off 1    [0.5, 8]    (log)
+//   sphericity          powder.shape: s < 0.5 -> spheres, else clumps; off 1 (the model's
+//                       clumps); DISCRETE: only 0 and 1 exist (the engine has no partly
+//                       irregular shapes), so its "fit" is a choice between two points
+//   fines               powder.fines_fraction = s                off 0    [0, 0.3]
+//   stiffness           material.E = s x (the scene's E); gamma follows by Eq. 4 when
+//                       material.scale_gamma       off 1    [0.3, 10]   (log)
+//   capillary           contact.liquid_volume = s (m^3 per bridge) off 0  [0, 2e-16]
+//   base_friction       walls.base_friction = s  off = the scene's value (-1 = material.friction,
+//                       so 0.5 in the paper)      [0.1, 1.0]
+// Air drag (physics.md 8.6) is not an engine feature yet (it needs a body-force stage in
+// engine/core); it is not in the table.
+#pragma once
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "engine/scene/scene.h"
+
+namespace spreadlab::gap {
+
+struct Effect {
+  std::string name;                 // e.g. "rolling_resistance"
+  std::vector<std::string> keys;    // scene keys the strength sets
+  std::string strength_doc;         // what the strength is, with its unit
+  double off = 0;                   // the strength at which the effect is absent (paper baseline)
+  double lo = 0, hi = 1;            // plausible range of the strength
+  bool log_scale = false;           // responses are interpolated in log(strength)
+  bool discrete = false;            // only the grid points exist (e.g. spheres vs clumps)
+  // Sets the keys of `scene` for strength s. The scene passed is the baseline as given, so an
+  // effect may read it (stiffness: a multiple of the scene's E).
+  std::function<void(scene::Scene&, double s)> apply;
+  // The strength the baseline scene has for this effect (usually `off`; base friction: the
+  // scene's own value).
+  std::function<double(const scene::Scene&)> baseline;
+  // Strengths simulated to build the response: the baseline's plus n_extra spread over the
+  // range (log-spaced for log_scale effects; for discrete effects the two points).
+  std::vector<double> grid(const scene::Scene& base, int n_extra) const;
+};
+
+// All effects, in the order they are reported.
+const std::vector<Effect>& effects();
+const Effect* find_effect(const std::string& name);
+std::vector<std::string> effect_names();
+// Parses "a,b,c" (or "all"/""); InputError listing the known names for an unknown one.
+std::vector<const Effect*> parse_effect_list(const std::string& csv);
+// The scene with effect e at strength s (the other effects as in base).
+scene::Scene with_effect(const scene::Scene& base, const Effect& e, double s);
+
+}  // namespace spreadlab::gap
