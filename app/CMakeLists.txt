@@ -1,7 +1,6 @@
 # The spreadlab executable. Every app/cmd_*.cpp is one subcommand that registers itself
 # (see commands.h); adding a command = adding a file.
-file(GLOB SPREADLAB_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/ui_*.cpp)
+file(GLOB SPREADLAB_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
 add_executable(spreadlab main.cpp commands.cpp ${SPREADLAB_COMMAND_SOURCES})
 target_include_directories(spreadlab PRIVATE ${SPREADLAB_ROOT})
 target_link_libraries(spreadlab PRIVATE CLI11::CLI11 spreadlab_util)
@@ -11,3 +10,18 @@ foreach(lib spreadlab_analysis spreadlab_core spreadlab_scene spreadlab_record s
     target_link_libraries(spreadlab PRIVATE ${lib})
   endif()
 endforeach()
+
+# The window of `spreadlab view`: app/ui_*.cpp as the library spreadlab_ui (the executable and
+# tests/app_view link it). Needs the engine's scene views, GLFW and Dear ImGui (libimgui-dev).
+pkg_check_modules(IMGUI IMPORTED_TARGET imgui)
+pkg_check_modules(UI_GLFW3 IMPORTED_TARGET glfw3)
+if(TARGET spreadlab_render_engine AND IMGUI_FOUND AND UI_GLFW3_FOUND)
+  file(GLOB SPREADLAB_UI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ui_*.cpp)
+  add_library(spreadlab_ui STATIC ${SPREADLAB_UI_SOURCES})
+  target_include_directories(spreadlab_ui PUBLIC ${SPREADLAB_ROOT})
+  target_compile_definitions(spreadlab_ui PRIVATE SPREADLAB_SOURCE_ROOT="${SPREADLAB_ROOT}")
+  target_link_libraries(spreadlab_ui PUBLIC spreadlab_render_engine OpenMP::OpenMP_CXX
+                        PRIVATE PkgConfig::IMGUI PkgConfig::UI_GLFW3 ${CMAKE_DL_LIBS})
+  target_link_libraries(spreadlab PRIVATE spreadlab_ui)
+  target_compile_definitions(spreadlab PRIVATE SPREADLAB_HAVE_VIEW=1)
+endif()

@@ -1,0 +1,110 @@
+// spreadlab view [SCENE.toml | RUNDIR] [--set KEY=VALUE]... : the interactive window.
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "app/commands.h"
+#include "engine/util/errors.h"
+
+#ifdef SPREADLAB_HAVE_VIEW
+#include <filesystem>
+
+#include "app/ui_app.h"
+#include "engine/scene/scene.h"
+#endif
+
+namespace spreadlab::app {
+namespace {
+
+struct ViewArgs {
+  std::string source;
+  std::vector<std::string> sets;
+  int threads = 1;
+  int width = 1280, height = 720;
+  int steps_per_frame = 20;
+  bool paused = false, free_run = false, light = false;
+  std::string camera = "gap";
+  long long frames = 0;
+  std::string screenshot;
+};
+
+void add_view(CLI::App& app) {
+  auto a = std::make_shared<ViewArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "view", "the interactive window (GLFW + Dear ImGui): the live engine or a replayed run directory");
+  cmd->add_option("source", a->source,
+                  "scene file (.toml, simulated live) or run directory (its snapshots replayed); "
+                  "default assets/scenes/demo.toml, else ci.toml");
+  cmd->add_option("--set", a->sets, "override a scene key, KEY=VALUE (repeatable), e.g. blade.gap_over_D=2.0");
+  cmd->add_option("--threads", a->threads, "engine OpenMP threads (default 1: the software renderer uses the others)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--width", a->width, "window width")->check(CLI::Range(64, 16384));
+  cmd->add_option("--height", a->height, "window height")->check(CLI::Range(64, 16384));
+  cmd->add_option("--steps-per-frame", a->steps_per_frame, "engine steps per drawn frame")->check(CLI::Range(1, 1000000));
+  cmd->add_flag("--fast", a->free_run, "step the engine as fast as it goes instead of steps per frame");
+  cmd->add_flag("--paused", a->paused, "start with the engine paused");
+  cmd->add_flag("--light", a->light, "light background (projectors)");
+  cmd->add_option("--camera", a->camera, "initial camera: gap, side, top, follow, oblique");
+  cmd->add_option("--frames", a->frames, "close after N frames and print the mean frame time (benchmarks)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--screenshot", a->screenshot, "with --frames: write the last frame to this PNG");
+  cmd->callback([a]() {
+#ifndef SPREADLAB_HAVE_VIEW
+    (void)a;
+    throw std::runtime_error("spreadlab was built without the window (needs libglfw3-dev and libimgui-dev)");
+#else
+    ViewAppOptions o;
+    const std::string src = a->source.empty() ? default_scene_path() : a->source;
+    if (!std::filesystem::is_directory(src)) {
+      scene::Scene sc = scene::Scene::load(src);  // InputError: exit 2
+      for (const auto& s : a->sets) sc.set(s);
+      o.scene = sc;
+    } else {
+      if (!a->sets.empty()) throw InputError("--set applies to a scene, not to a replayed run directory");
+      o.source = src;
+    }
+    o.width = a->width;
+    o.height = a->height;
+    o.light_background = a->light;
+    o.engine.threads = a->threads;
+    o.engine.start_running = !a->paused;
+    o.engine.steps_per_frame = a->steps_per_frame;
+    o.engine.free_run = a->free_run;
+    try {
+      o.camera = render::camera_preset_from_name(a->camera);
+    } catch (const std::exception& e) {
+      throw InputError(std::string("--camera: ") + e.what());
+    }
+    ViewApp app(o);
+    if (a->frames <= 0) {
+      app.run();
+      return;
+    }
+    // benchmark: wait for the engine, then time N frames with it running
+    const auto t_wait = std::chrono::steady_clock::now();
+    while (!app.replaying() && !app.engine_ready() && app.frame()) {
+      if (std::chrono::steady_clock::now() - t_wait > std::chrono::minutes(30)) break;
+    }
+    const int64_t step0 = app.engine_frame() ? app.engine_frame()->step : 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    long long n = 0;
+    for (; n < a->frames; ++n)
+      if (!app.frame()) break;
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const auto f = app.engine_frame();
+    const int64_t steps = f ? f->step - step0 : 0;
+    std::printf("view: %lld frames at %dx%d in %.2f s: %.1f ms/frame (%.1f fps); %zu spheres drawn; engine %lld steps "
+                "(%.0f steps/s)\n",
+                n, app.width(), app.height(), wall, n > 0 ? 1e3 * wall / n : 0.0, wall > 0 ? n / wall : 0.0,
+                app.last_view().spheres.size(), static_cast<long long>(steps), wall > 0 ? steps / wall : 0.0);
+    if (!a->screenshot.empty() && !app.screenshot(a->screenshot)) throw std::runtime_error(app.last_error());
+#endif
+  });
+}
+
+const CommandRegistrar reg("view", &add_view);
+
+}  // namespace
+}  // namespace spreadlab::app
