@@ -1,7 +1,16 @@
 # Tests mirror the source folders: tests/<folder>/ holds the tests of engine/<folder>/ (or
 # render/, app/). Each sub-folder adds one GoogleTest executable registered with CTest.
+# cli: the bad-input / interruption battery against the real executable (label `cli`).
+# fuzz: libFuzzer targets (clang only), built when SPREADLAB_FUZZ is ON.
 include(GoogleTest)
-foreach(sub util analysis contact core scene record gap render render_engine app)
+option(SPREADLAB_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
+foreach(sub util analysis contact core scene record gap render render_engine app cli fuzz)
+  if(sub STREQUAL "render" AND NOT TARGET spreadlab_render)
+    continue()  # SPREADLAB_RENDER=OFF: no renderer to test
+  endif()
+  if(sub STREQUAL "fuzz" AND NOT SPREADLAB_FUZZ)
+    continue()
+  endif()
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

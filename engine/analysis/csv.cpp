@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "engine/util/errors.h"
+#include "engine/util/printable.h"
 
 namespace spreadlab::analysis {
 namespace {
@@ -77,7 +78,7 @@ CsvTable parse_csv(std::string_view text, const std::string& name, const CsvSpec
           m.append(missing[i]);
         }
         throw InputError(name + ":" + std::to_string(lineno) + ": missing column" +
-                         (missing.size() > 1 ? "s " : " ") + m + " (header is '" + join(header) +
+                         (missing.size() > 1 ? "s " : " ") + m + " (header is '" + printable(join(header)) +
                          "')");
       }
       for (const auto& col : spec.optional)
@@ -100,9 +101,9 @@ CsvTable parse_csv(std::string_view text, const std::string& name, const CsvSpec
                           std::to_string(idx + 1) + " (" + col + "): ";
       if (cell.empty()) throw InputError(where + "empty cell");
       if (ec != std::errc() || ptr != e)
-        throw InputError(where + "'" + std::string(cell) + "' is not a number");
+        throw InputError(where + "'" + printable(cell) + "' is not a number");
       if (!std::isfinite(v))
-        throw InputError(where + "'" + std::string(cell) + "' is not finite (NaN or inf)");
+        throw InputError(where + "'" + printable(cell) + "' is not finite (NaN or inf)");
       t.columns[col].push_back(v);
     }
     t.line.push_back(lineno);

@@ -1,11 +1,20 @@
 #include "engine/analysis/layer_csv.h"
 
 #include <cmath>
+#include <cstdio>
 
 #include "engine/analysis/csv.h"
 #include "engine/util/errors.h"
 
 namespace spreadlab::analysis {
+namespace {
+// Shortest form that shows small SI values (std::to_string prints 9e-14 as "0.000000").
+std::string fmt_num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+}  // namespace
 
 Layer parse_layer_csv(std::string_view text, const std::string& name) {
   CsvSpec spec{{"x", "y", "z", "volume"}, {"id", "class", "d_v"}, true};
@@ -22,7 +31,7 @@ Layer parse_layer_csv(std::string_view text, const std::string& name) {
   for (size_t i = 0; i < t.rows(); ++i) {
     if (!(l.volume[i] > 0.0))
       throw InputError(t.where(i) + ": column volume: must be > 0 (m^3), got " +
-                       std::to_string(l.volume[i]));
+                       fmt_num(l.volume[i]));
     if (l.has_d_v() && !(l.d_v[i] > 0.0))
       throw InputError(t.where(i) + ": column d_v: must be > 0 (m)");
     if (l.has_class() && l.cls[i] != std::floor(l.cls[i]))

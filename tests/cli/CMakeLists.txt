@@ -1,0 +1,8 @@
+# The command-line battery (tests/cli/bad_inputs.sh) against the built executable: bad inputs
+# (exit 2, one line, nothing written), unwritable outputs, a full disk, SIGTERM / SIGKILL and
+# --resume. Label `cli`; ~1-3 minutes. The bed cache lives in the build tree so that reruns
+# skip the pour.
+add_test(NAME cli_bad_inputs
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs.sh $<TARGET_FILE:spreadlab> ${SPREADLAB_ROOT})
+set_tests_properties(cli_bad_inputs PROPERTIES LABELS cli TIMEOUT 600
+  ENVIRONMENT "SPREADLAB_CACHE=${CMAKE_BINARY_DIR}/tests/cli/bed-cache")
