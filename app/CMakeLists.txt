@@ -1,6 +1,9 @@
 # The spreadlab executable. Every app/cmd_*.cpp is one subcommand that registers itself
 # (see commands.h); adding a command = adding a file.
 file(GLOB SPREADLAB_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
+if(NOT TARGET spreadlab_render_engine)  # SPREADLAB_RENDER=OFF: no headless renderer
+  list(FILTER SPREADLAB_COMMAND_SOURCES EXCLUDE REGEX "cmd_render\\.cpp$")
+endif()
 add_executable(spreadlab main.cpp commands.cpp ${SPREADLAB_COMMAND_SOURCES})
 target_include_directories(spreadlab PRIVATE ${SPREADLAB_ROOT})
 target_link_libraries(spreadlab PRIVATE CLI11::CLI11 spreadlab_util)

@@ -76,7 +76,7 @@ const std::vector<KeySpec>& schema() {
       // --- bed (poured heap)
       D("bed.heap_length_over_D", 40, 1, 1e5, "length along x of the pouring region in front of the blade, in D"),
       D("bed.insert_spacing", 1.05, 1.0, 3.0, "lattice spacing of insertion over the largest clump diameter"),
-      D("bed.settle_ke_per_clump", 1e-17, 0, 1, "J, the bed is settled when the mean kinetic energy per clump is below this"),
+      D("bed.settle_ke_per_clump", 1e-16, 0, 1, "J, the bed is settled when the mean kinetic energy per clump is below this"),
       D("bed.settle_max_time", 0.1, 1e-5, 100, "s, longest settling time (simulated)"),
       D("bed.settle_soft_factor", 0.01, 1e-4, 1,
         "pre-settle with E (and gamma by Eq. 4) scaled by this factor and a larger dt, then relax at full stiffness"),

@@ -30,8 +30,9 @@ fs::path tmp_dir(const std::string& name) {
 // ci.toml made smaller still; the bed cache is private to this test process.
 scene::Scene tiny_scene(double gap_over_D = 2.0) {
   scene::Scene s = scene::Scene::load(std::string(SPREADLAB_SOURCE_DIR) + "/assets/scenes/ci.toml");
-  for (const char* kv : {"powder.clumps=160", "domain.length_over_D=36", "bed.heap_length_over_D=10",
-                         "run.layer_length_over_D=10", "run.analysis_length_over_D=8", "bed.settle_max_time=0.03",
+  // the heap (400 clumps, ~86 D^3 of powder) outlasts an 8 D layer at both test gaps
+  for (const char* kv : {"powder.clumps=400", "domain.length_over_D=36", "bed.heap_length_over_D=12",
+                         "run.layer_length_over_D=8", "run.analysis_length_over_D=6", "bed.settle_max_time=0.03",
                          "run.threads=1"})
     s.set(kv);
   s.set("bed.cache_dir=" + tmp_dir("beds").string());
@@ -97,14 +98,15 @@ TEST(SpreadingBed, SettledBedRestsWithoutOverlaps) {
 
 TEST(SpreadingRun, LayerVolumeGrowsWithTheGapAndFlowSumsToTheLayerMass) {
   omp_set_num_threads(1);
-  const scene::Scene narrow = tiny_scene(1.5), wide = tiny_scene(3.0);
-  const auto a = run(narrow, "gap15").summary, b = run(wide, "gap30").summary;
+  const scene::Scene narrow = tiny_scene(1.5), wide = tiny_scene(2.5);
+  const auto a = run(narrow, "gap15").summary, b = run(wide, "gap25").summary;
   const double D = a["D"];
   const double x0 = a["analysis_window"]["x_from_over_D"].get<double>() * D;
   const double x1 = a["analysis_window"]["x_to_over_D"].get<double>() * D;
   const double va = layer_volume_in_window(tmp_dir("gap15").string(), x0, x1);
-  const double vb = layer_volume_in_window(tmp_dir("gap30").string(), x0, x1);
+  const double vb = layer_volume_in_window(tmp_dir("gap25").string(), x0, x1);
   EXPECT_GT(va, 0.0);
+  // linear law V ~ (gap - 1.0 D): 3x from 1.5 D to 2.5 D; 1.3x flags a wrong trend or depletion
   EXPECT_GT(vb, 1.3 * va) << "deposited volume must grow with the gap";
   // mass balance: all that crossed the gap plane is behind the blade (within one clump)
   const double max_clump_mass = 7980.0 * 3.1416 / 6 * std::pow(60e-6, 3);
