@@ -38,6 +38,7 @@ if(SPREADLAB_RENDER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render/CMakeLists.txt
   add_subdirectory(render)
 endif()
 add_subdirectory(app)
+add_subdirectory(bench)
 
 if(SPREADLAB_TESTS)
   enable_testing()

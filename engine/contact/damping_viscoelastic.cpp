@@ -3,14 +3,12 @@
 // (S_n = 2 E* sqrt(R* d)) this gives a velocity-independent restitution equal to e (checked in
 // tests/contact: within 2 % for e = 0.3, 0.64, 0.9; the damping force may turn tensile at the
 // very end of an impact, as in the original model).
-#include <cmath>
-
-#include "engine/contact/law.h"
+#include "engine/contact/kernels.h"
 
 namespace spreadlab::contact::kernels {
 
 double viscoelastic_damping(const PairParams& p, double stiffness, double mstar) {
-  return -2.0 * std::sqrt(5.0 / 6.0) * p.beta * std::sqrt(stiffness * mstar);
+  return viscoelastic_damping_inline(p, stiffness, mstar);
 }
 
 double no_damping(const PairParams&, double, double) { return 0.0; }

@@ -26,6 +26,8 @@ struct PairParams {
   double liquid_volume = 0;   // m^3 per contact, capillary bridges (effect)
   double liquid_tension = 0.072;  // N/m, surface tension of the bridge liquid
   double contact_angle = 0.0;     // rad, liquid contact angle
+  // Derived once by Model::finalize (0 = not derived; kernels then compute them):
+  double jkr_c = 0;    // m^1/2, sqrt(4 pi gamma / E*): d = a^2/R* - jkr_c sqrt(a)
 };
 
 // Geometry and kinematics of one contact, filled by the force stage.
@@ -45,7 +47,8 @@ struct History {
   Vec3 tangential;     // m, accumulated tangential displacement (in the tangent plane)
   Vec3 rolling;        // N m, elastic rolling torque (type C model)
   uint32_t bonded = 0; // 1 while a JKR bond / liquid bridge holds
-  float pad = 0;
+  float aux = 0;       // a normal model's cached value: jkr keeps sqrt(contact radius) here
+                       // (m^1/2) as the next step's Newton start; 0 = none
 };
 
 // What the normal model returns.

@@ -2,27 +2,13 @@
 
 #include <cstring>
 
+#include "engine/contact/kernels.h"
+
 #include "engine/util/errors.h"
 
 namespace spreadlab::contact {
 
-namespace kernels {
-#define NORMAL(name, fn, doc) Normal fn(const PairParams&, const Geom&, History&);
-#define DAMPING(name, fn, doc) double fn(const PairParams&, double, double);
-#define TANGENTIAL(name, fn, doc) \
-  Vec3 fn(const PairParams&, const Geom&, const Normal&, DampingFn, History&);
-#define ROLLING(name, fn, doc) \
-  Vec3 fn(const PairParams&, const Geom&, const Normal&, double, History&);
-#define EXTRA(name, fn, range, doc)                                    \
-  bool fn(const PairParams&, const Geom&, History&, double&);          \
-  double range(const PairParams&, double);
-#include "engine/contact/laws.def"
-#undef NORMAL
-#undef DAMPING
-#undef TANGENTIAL
-#undef ROLLING
-#undef EXTRA
-}  // namespace kernels
+// the kernels are declared in kernels.h (from laws.def)
 
 namespace {
 

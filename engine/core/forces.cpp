@@ -1,5 +1,7 @@
 #include "engine/core/forces.h"
 
+#include <omp.h>
+
 #include "engine/contact/evaluate.h"
 #include "engine/core/model.h"
 #include "engine/core/state.h"
@@ -9,14 +11,36 @@ namespace spreadlab {
 
 namespace {
 
-// Sphere-sphere contacts of row i of the neighbour list.
-void pair_row(const Model& m, State& s, size_t i, double width) {
+// The law's evaluation: through function pointers, or inlined for a common combination.
+struct GenericEval {
+  const contact::Law& law;
+  bool operator()(const contact::PairParams& p, const contact::Geom& g, double Rr,
+                  contact::History& h, Vec3& F, Vec3& M) const {
+    return contact::evaluate(law, p, g, Rr, h, F, M);
+  }
+};
+template <contact::FastKind K>
+struct FastEval {
+  bool operator()(const contact::PairParams& p, const contact::Geom& g, double,
+                  contact::History& h, Vec3& F, Vec3& M) const {
+    return contact::evaluate_fast<K>(p, g, h, F, M);
+  }
+};
+
+// Sphere-sphere contacts of row i of the neighbour list. The force and torque on sphere i are
+// summed here in row order (into sphere_force/torque[i]); the force on j (-f) and the torque on
+// j are left in the entry's slot for the gather. Entries that do not touch write nothing: their
+// history is already clear (touching == 0 and no bond => History{}), so a far entry costs one
+// distance test.
+template <class Eval>
+void pair_row(const Model& m, State& s, size_t i, double width, const Eval& eval) {
   NeighbourList& nb = s.nb;
   const int ci = s.sphere_clump[i];
   const ClumpType& ti = m.types[static_cast<size_t>(s.clump_type[ci])];
   const double ri = s.sphere_radius[i];
   const Vec3 pi = s.sphere_pos[i];
   const double range = m.interaction_range;
+  Vec3 Fi, Ti;
   for (uint32_t k = nb.start[i]; k < nb.start[i + 1]; ++k) {
     const uint32_t j = nb.j[k];
     const double rj = s.sphere_radius[j];
@@ -25,11 +49,10 @@ void pair_row(const Model& m, State& s, size_t i, double width) {
     const double dist2 = norm2(d), sum = ri + rj;
     contact::History& h = nb.hist[k];
     if (dist2 >= (sum + range) * (sum + range) || dist2 <= 0) {
-      if (nb.touching[k]) {
-        nb.f[k] = nb.ti[k] = nb.tj[k] = {};
+      if (nb.touching[k] || h.bonded) {
         nb.touching[k] = 0;
+        h = contact::History{};
       }
-      h = contact::History{};
       continue;
     }
     const int cj = s.sphere_clump[j];
@@ -50,20 +73,23 @@ void pair_row(const Model& m, State& s, size_t i, double width) {
     g.mstar = ti.mass * tj.mass / (ti.mass + tj.mass);
     g.dt = m.stepping.dt;
     Vec3 F, M;
-    if (contact::evaluate(m.law, m.pair(ti.material, tj.material), g, g.Rstar, h, F, M)) {
+    if (eval(m.pair(ti.material, tj.material), g, g.Rstar, h, F, M)) {
+      Fi += F;
+      Ti += cross(li, F) + M;
       nb.f[k] = F;
-      nb.ti[k] = cross(li, F) + M;
       nb.tj[k] = cross(lj, -F) - M;
       nb.touching[k] = 1;
-    } else if (nb.touching[k]) {
-      nb.f[k] = nb.ti[k] = nb.tj[k] = {};
+    } else {
       nb.touching[k] = 0;
     }
   }
+  s.sphere_force[i] = Fi;
+  s.sphere_torque[i] = Ti;
 }
 
 // Wall contacts of sphere i, added to its force and torque; slots not hit are freed.
-void wall_sphere(const Model& m, State& s, size_t i, Vec3& F, Vec3& T) {
+template <class Eval>
+void wall_sphere(const Model& m, State& s, size_t i, Vec3& F, Vec3& T, const Eval& eval) {
   WallContact* slots = &s.wall_contacts[i * kWallSlots];
   bool seen[kWallSlots] = {};
   const int c = s.sphere_clump[i];
@@ -90,7 +116,7 @@ void wall_sphere(const Model& m, State& s, size_t i, Vec3& F, Vec3& T) {
     g.mstar = ty.mass;
     g.dt = m.stepping.dt;
     Vec3 f, mr;
-    const bool act = contact::evaluate(m.law, m.pair(ty.material, w.material), g, r, h, f, mr);
+    const bool act = eval(m.pair(ty.material, w.material), g, r, h, f, mr);
     const int used = slot >= 0 ? slot : free_slot;
     if (act) {
       F += f;
@@ -105,55 +131,73 @@ void wall_sphere(const Model& m, State& s, size_t i, Vec3& F, Vec3& T) {
     }
   });
   for (int q = 0; q < kWallSlots; ++q)
-    if (!seen[q]) slots[q] = WallContact{};
+    if (!seen[q] && slots[q].key != 0) slots[q] = WallContact{};
+}
+
+// Every thread of the team calls this: rows (dynamic), barrier, gather (static).
+template <class Eval>
+void contacts_team(const Model& m, State& s, const Eval& eval) {
+  const size_t n = s.n_spheres();
+  const double width = m.domain.periodic_y ? m.domain.width : 0.0;
+  NeighbourList& nb = s.nb;
+#pragma omp for schedule(dynamic, 128)
+  for (size_t i = 0; i < n; ++i) pair_row(m, s, i, width, eval);
+  // gather: row entries (summed in pair_row, sphere is i) then transposed entries (sphere is
+  // j), then walls: a fixed order whatever the thread count
+#pragma omp for schedule(static)
+  for (size_t i = 0; i < n; ++i) {
+    Vec3 F = s.sphere_force[i], T = s.sphere_torque[i];
+    for (uint32_t q = nb.rev_start[i]; q < nb.rev_start[i + 1]; ++q) {
+      const uint32_t k = nb.rev_k[q];
+      if (!nb.touching[k]) continue;
+      F -= nb.f[k];
+      T += nb.tj[k];
+    }
+    wall_sphere(m, s, i, F, T, eval);
+    s.sphere_force[i] = F;
+    s.sphere_torque[i] = T;
+  }
 }
 
 }  // namespace
 
-void compute_contacts(const Model& m, State& s) {
-  const size_t n = s.n_spheres();
-  const double width = m.domain.periodic_y ? m.domain.width : 0.0;
-  NeighbourList& nb = s.nb;
-#pragma omp parallel
-  {
-#pragma omp for schedule(dynamic, 128)
-    for (size_t i = 0; i < n; ++i) pair_row(m, s, i, width);
-    // gather: row entries (sphere is i) then transposed entries (sphere is j), fixed order
-#pragma omp for schedule(static)
-    for (size_t i = 0; i < n; ++i) {
-      Vec3 F, T;
-      for (uint32_t k = nb.start[i]; k < nb.start[i + 1]; ++k) {
-        if (!nb.touching[k]) continue;
-        F += nb.f[k];
-        T += nb.ti[k];
-      }
-      for (uint32_t q = nb.rev_start[i]; q < nb.rev_start[i + 1]; ++q) {
-        const uint32_t k = nb.rev_k[q];
-        if (!nb.touching[k]) continue;
-        F -= nb.f[k];
-        T += nb.tj[k];
-      }
-      wall_sphere(m, s, i, F, T);
-      s.sphere_force[i] = F;
-      s.sphere_torque[i] = T;
-    }
+void compute_contacts_team(const Model& m, State& s) {
+  switch (contact::fast_kind(m.law)) {
+    case contact::FastKind::JkrViscoMindlin:
+      contacts_team(m, s, FastEval<contact::FastKind::JkrViscoMindlin>{});
+      break;
+    case contact::FastKind::HertzViscoMindlin:
+      contacts_team(m, s, FastEval<contact::FastKind::HertzViscoMindlin>{});
+      break;
+    default:
+      contacts_team(m, s, GenericEval{m.law});
   }
+}
+
+void compute_contacts(const Model& m, State& s) {
+  if (omp_get_level() > 0) {
+    compute_contacts_team(m, s);
+  } else {
+#pragma omp parallel
+    compute_contacts_team(m, s);
+  }
+}
+
+void reduce_clump(const Model& m, State& s, size_t c) {
+  const double mass = m.types[static_cast<size_t>(s.clump_type[c])].mass;
+  Vec3 F = mass * m.stepping.gravity, T;
+  for (int i = s.clump_first_sphere[c]; i < s.clump_first_sphere[c + 1]; ++i) {
+    F += s.sphere_force[i];
+    T += cross(s.sphere_offset[i], s.sphere_force[i]) + s.sphere_torque[i];
+  }
+  s.force[c] = F;
+  s.torque[c] = T;
 }
 
 void reduce_to_clumps(const Model& m, State& s) {
   const size_t nc = s.n_clumps();
-  const Vec3 g = m.stepping.gravity;
 #pragma omp parallel for schedule(static)
-  for (size_t c = 0; c < nc; ++c) {
-    const double mass = m.types[static_cast<size_t>(s.clump_type[c])].mass;
-    Vec3 F = mass * g, T;
-    for (int i = s.clump_first_sphere[c]; i < s.clump_first_sphere[c + 1]; ++i) {
-      F += s.sphere_force[i];
-      T += cross(s.sphere_offset[i], s.sphere_force[i]) + s.sphere_torque[i];
-    }
-    s.force[c] = F;
-    s.torque[c] = T;
-  }
+  for (size_t c = 0; c < nc; ++c) reduce_clump(m, s, c);
 }
 
 }  // namespace spreadlab

@@ -48,51 +48,65 @@ void update_omega(const Model& m, State& s) {
     s.omega[c] = omega_of(s.quat[c], s.angmom[c], m.types[static_cast<size_t>(s.clump_type[c])].inertia);
 }
 
-void integrate_first_half(const Model& m, State& s) {
+void first_half_clump(const Model& m, State& s, size_t c) {
   const double dt = m.stepping.dt, h = 0.5 * dt;
   const double width = m.domain.periodic_y ? m.domain.width : 0.0;
-  const size_t nc = s.n_clumps();
-#pragma omp parallel for schedule(static)
-  for (size_t c = 0; c < nc; ++c) {
-    const ClumpType& t = m.types[static_cast<size_t>(s.clump_type[c])];
-    s.vel[c] += (h / t.mass) * s.force[c];
-    s.angmom[c] += h * s.torque[c];
-    Vec3 p = s.pos[c] + dt * s.vel[c];
-    if (width > 0) {
-      if (p.y < 0) p.y += width;
-      else if (p.y >= width) p.y -= width;
-    }
-    s.pos[c] = p;
-    const Vec3& I = t.inertia;
-    Quat q = s.quat[c];
-    if (I.x == I.y && I.y == I.z) {  // isotropic: one exact rotation about omega
-      const Vec3 w = (1.0 / I.x) * s.angmom[c];
-      const double wn = norm(w);
-      if (wn > 0) q = axis_angle((1.0 / wn) * w, wn * dt) * q;
-    } else {
-      Vec3 lb = rotate_inv(q, s.angmom[c]);
-      rotate_about(0, h, I, q, lb);
-      rotate_about(1, h, I, q, lb);
-      rotate_about(2, dt, I, q, lb);
-      rotate_about(1, h, I, q, lb);
-      rotate_about(0, h, I, q, lb);
-    }
-    q = normalized(q);
-    s.quat[c] = q;
-    s.omega[c] = omega_of(q, s.angmom[c], I);
+  const ClumpType& t = m.types[static_cast<size_t>(s.clump_type[c])];
+  s.vel[c] += (h / t.mass) * s.force[c];
+  s.angmom[c] += h * s.torque[c];
+  Vec3 p = s.pos[c] + dt * s.vel[c];
+  if (width > 0) {
+    if (p.y < 0) p.y += width;
+    else if (p.y >= width) p.y -= width;
+  }
+  s.pos[c] = p;
+  const Vec3& I = t.inertia;
+  Quat q = s.quat[c];
+  if (I.x == I.y && I.y == I.z) {  // isotropic: one exact rotation about omega
+    const Vec3 w = (1.0 / I.x) * s.angmom[c];
+    const double wn = norm(w);
+    if (wn > 0) q = axis_angle((1.0 / wn) * w, wn * dt) * q;
+  } else {
+    Vec3 lb = rotate_inv(q, s.angmom[c]);
+    rotate_about(0, h, I, q, lb);
+    rotate_about(1, h, I, q, lb);
+    rotate_about(2, dt, I, q, lb);
+    rotate_about(1, h, I, q, lb);
+    rotate_about(0, h, I, q, lb);
+  }
+  q = normalized(q);
+  s.quat[c] = q;
+  s.omega[c] = omega_of(q, s.angmom[c], I);
+}
+
+void second_half_clump(const Model& m, State& s, size_t c) {
+  const double h = 0.5 * m.stepping.dt;
+  const ClumpType& t = m.types[static_cast<size_t>(s.clump_type[c])];
+  s.vel[c] += (h / t.mass) * s.force[c];
+  s.angmom[c] += h * s.torque[c];
+  s.omega[c] = omega_of(s.quat[c], s.angmom[c], t.inertia);
+}
+
+void spheres_clump(const Model& m, State& s, size_t c) {
+  const ClumpTemplate& t = m.types[static_cast<size_t>(s.clump_type[c])].shape;
+  const int first = s.clump_first_sphere[c];
+  for (size_t k = 0; k < t.centres.size(); ++k) {
+    const Vec3 off = rotate(s.quat[c], t.centres[k]);
+    s.sphere_offset[first + k] = off;
+    s.sphere_pos[first + k] = s.pos[c] + off;
   }
 }
 
-void integrate_second_half(const Model& m, State& s) {
-  const double h = 0.5 * m.stepping.dt;
+void integrate_first_half(const Model& m, State& s) {
   const size_t nc = s.n_clumps();
 #pragma omp parallel for schedule(static)
-  for (size_t c = 0; c < nc; ++c) {
-    const ClumpType& t = m.types[static_cast<size_t>(s.clump_type[c])];
-    s.vel[c] += (h / t.mass) * s.force[c];
-    s.angmom[c] += h * s.torque[c];
-    s.omega[c] = omega_of(s.quat[c], s.angmom[c], t.inertia);
-  }
+  for (size_t c = 0; c < nc; ++c) first_half_clump(m, s, c);
+}
+
+void integrate_second_half(const Model& m, State& s) {
+  const size_t nc = s.n_clumps();
+#pragma omp parallel for schedule(static)
+  for (size_t c = 0; c < nc; ++c) second_half_clump(m, s, c);
   s.time += m.stepping.dt;
   ++s.step;
 }
@@ -100,15 +114,7 @@ void integrate_second_half(const Model& m, State& s) {
 void update_spheres(const Model& m, State& s) {
   const size_t nc = s.n_clumps();
 #pragma omp parallel for schedule(static)
-  for (size_t c = 0; c < nc; ++c) {
-    const ClumpTemplate& t = m.types[static_cast<size_t>(s.clump_type[c])].shape;
-    const int first = s.clump_first_sphere[c];
-    for (size_t k = 0; k < t.centres.size(); ++k) {
-      const Vec3 off = rotate(s.quat[c], t.centres[k]);
-      s.sphere_offset[first + k] = off;
-      s.sphere_pos[first + k] = s.pos[c] + off;
-    }
-  }
+  for (size_t c = 0; c < nc; ++c) spheres_clump(m, s, c);
 }
 
 }  // namespace spreadlab

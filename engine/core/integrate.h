@@ -5,6 +5,7 @@
 // x(h/2). Torque-free, |L| and L are conserved to round-off and the energy error stays bounded
 // (O(dt^2), no drift); spheres (isotropic inertia) rotate exactly.
 #pragma once
+#include <cstddef>
 
 namespace spreadlab {
 
@@ -20,5 +21,11 @@ void integrate_second_half(const Model& model, State& state);
 void update_omega(const Model& model, State& state);
 // Sphere world positions and offsets from the clump poses.
 void update_spheres(const Model& model, State& state);
+
+// The same stages for one clump c (World::step fuses them into one loop per phase; the stages
+// above are loops over these).
+void first_half_clump(const Model& model, State& state, size_t c);
+void spheres_clump(const Model& model, State& state, size_t c);
+void second_half_clump(const Model& model, State& state, size_t c);  // time is not advanced
 
 }  // namespace spreadlab

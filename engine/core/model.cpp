@@ -1,5 +1,7 @@
 #include "engine/core/model.h"
 
+#include "engine/contact/jkr.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -22,6 +24,7 @@ contact::PairParams make_pair_params(const Material& a, const Material& b) {
   p.mu = 0.5 * (a.friction + b.friction);
   p.gamma = std::sqrt(a.gamma * b.gamma);
   p.mu_r = 0.5 * (a.rolling_friction + b.rolling_friction);
+  if (p.gamma > 0) p.jkr_c = contact::jkr::c_coeff(p.gamma, p.Estar);
   return p;
 }
 

@@ -62,6 +62,9 @@ struct Stepping {
   Vec3 gravity{0, 0, -9.81}; // m/s^2
   double skin = 0;           // m, Verlet skin (0 = choose 0.4 x smallest radius)
   double max_speed = 8.0;    // m/s, a clump faster than this is a blow-up (default 100 U)
+  // World::step runs systems with fewer spheres on one thread (a barrier then costs more than
+  // the work); results are the same either way. 0 = always use the OpenMP threads.
+  int parallel_min_spheres = 2048;
 };
 
 struct Model {

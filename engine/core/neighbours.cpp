@@ -149,6 +149,7 @@ bool update_neighbours(const Model& model, State& s, bool force_rebuild) {
   // pass 2: fill, sort each row, carry the history over from the old row (both sorted by j)
   std::vector<uint32_t> jj(start[n]);
   std::vector<contact::History> hist(start[n]);
+  std::vector<uint8_t> touching(start[n], 0);
   // the old list is reused when its spheres are a prefix of the current ones (same count, or
   // clumps appended by World::add_clump, which keeps the indices of the spheres already there)
   const bool have_old = nb.valid && !nb.start.empty() && nb.start.size() <= n + 1;
@@ -163,17 +164,19 @@ bool update_neighbours(const Model& model, State& s, bool force_rebuild) {
     const uint32_t oe = nb.start[i + 1];
     for (uint32_t k = start[i]; k < start[i + 1] && o < oe; ++k) {
       while (o < oe && nb.j[o] < jj[k]) ++o;
-      if (o < oe && nb.j[o] == jj[k]) hist[k] = nb.hist[o];
+      if (o < oe && nb.j[o] == jj[k]) {
+        hist[k] = nb.hist[o];
+        touching[k] = nb.touching[o];  // an entry with touching == 0 and no bond has History{}
+      }
     }
   }
   nb.start = std::move(start);
   nb.j = std::move(jj);
   nb.hist = std::move(hist);
+  nb.touching = std::move(touching);
   const size_t m = nb.j.size();
   nb.f.assign(m, {});
-  nb.ti.assign(m, {});
   nb.tj.assign(m, {});
-  nb.touching.assign(m, 0);
   // transposed index, entries in increasing k for every sphere (fixed gather order)
   nb.rev_start.assign(n + 1, 0);
   for (size_t k = 0; k < m; ++k) ++nb.rev_start[nb.j[k] + 1];

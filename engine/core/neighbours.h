@@ -20,10 +20,11 @@ struct NeighbourList {
   std::vector<uint32_t> start;       // size n_spheres + 1: row i is [start[i], start[i+1])
   std::vector<uint32_t> j;           // partner sphere of each entry
   std::vector<contact::History> hist;  // contact history of each entry
-  // per-entry outputs of compute_contacts: force on i (N), torque on i and on j about their
-  // sphere centres (N m); zero when the pair does not touch
-  std::vector<Vec3> f, ti, tj;
-  std::vector<uint8_t> touching;     // 1 when the pair exerted a force this step
+  // per-entry outputs of compute_contacts, valid where touching[k]: force on i (N) and torque
+  // on j about its sphere centre (N m), for the gather onto j (i's side is summed in its row)
+  std::vector<Vec3> f, tj;
+  std::vector<uint8_t> touching;     // 1 when the pair exerted a force this step; an entry
+                                     // with touching == 0 and no bond has a clear History
   // transposed index: entries k with j[k] == s are rev_k[rev_start[s] .. rev_start[s+1])
   std::vector<uint32_t> rev_start, rev_k;
   std::vector<Vec3> ref_pos;         // m, sphere positions at the last build

@@ -10,7 +10,7 @@ namespace spreadlab {
 
 namespace {
 constexpr char kMagic[8] = {'S', 'P', 'L', 'S', 'T', 'A', 'T', 'E'};
-constexpr uint32_t kVersion = 1;
+constexpr uint32_t kVersion = 2;  // 2: no per-entry torque on i (nb.ti)
 
 template <class T>
 void put(std::string& out, const T& v) {
@@ -36,13 +36,19 @@ void get_vec(const std::string& in, size_t& pos, std::vector<T>& v, const std::s
   get_bytes(in, pos, v.data(), n * sizeof(T), origin);
 }
 
+// version: the file's; version 1 also held a per-entry torque on i (nb.ti), read and dropped.
 template <class Io>
-void each_array(Io&& io, auto& s) {
+void each_array(Io&& io, auto& s, uint32_t version = kVersion) {
   io(s.clump_type); io(s.clump_first_sphere); io(s.pos); io(s.quat); io(s.vel); io(s.angmom);
   io(s.omega); io(s.force); io(s.torque);
   io(s.sphere_clump); io(s.sphere_radius); io(s.sphere_pos); io(s.sphere_offset);
   io(s.sphere_force); io(s.sphere_torque); io(s.wall_contacts);
-  io(s.nb.start); io(s.nb.j); io(s.nb.hist); io(s.nb.f); io(s.nb.ti); io(s.nb.tj);
+  io(s.nb.start); io(s.nb.j); io(s.nb.hist); io(s.nb.f);
+  if (version == 1) {
+    std::vector<Vec3> ti;
+    io(ti);
+  }
+  io(s.nb.tj);
   io(s.nb.touching); io(s.nb.rev_start); io(s.nb.rev_k); io(s.nb.ref_pos);
 }
 }  // namespace
@@ -89,7 +95,7 @@ void read_state(const std::string& in, size_t& pos, State& s, const std::string&
   if (std::memcmp(magic, kMagic, sizeof magic) != 0) throw InputError(origin + ": not a spreadlab state");
   uint32_t version = 0;
   get(in, pos, version, origin);
-  if (version != kVersion)
+  if (version != kVersion && version != 1)
     throw InputError(origin + ": state version " + std::to_string(version) + ", expected " + std::to_string(kVersion));
   uint64_t nc = 0, ns = 0;
   get(in, pos, nc, origin);
@@ -101,7 +107,7 @@ void read_state(const std::string& in, size_t& pos, State& s, const std::string&
   uint8_t valid = 0;
   get(in, pos, valid, origin);
   s.nb.valid = valid != 0;
-  each_array([&](auto& v) { get_vec(in, pos, v, origin); }, s);
+  each_array([&](auto& v) { get_vec(in, pos, v, origin); }, s, version);
   const uint64_t want = fnv64(in.data() + begin, pos - begin);
   uint64_t got = 0;
   get(in, pos, got, origin);

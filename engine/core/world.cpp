@@ -1,5 +1,6 @@
 #include "engine/core/world.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -54,26 +55,70 @@ void World::prepare() {
   update_neighbours(model_, state_, !state_.nb.valid || state_.nb.start.size() != state_.n_spheres() + 1);
   // forces of the current state for the first half-kick, without advancing the contact history
   // (tangential springs, bonds): the next step's compute_contacts does that, once
+  // (the touching flags too: an entry that does not touch must keep a clear history)
   const std::vector<contact::History> hist = state_.nb.hist;
+  const std::vector<uint8_t> touching = state_.nb.touching;
   const std::vector<WallContact> walls = state_.wall_contacts;
   compute_contacts(model_, state_);
   state_.nb.hist = hist;
+  state_.nb.touching = touching;
   state_.wall_contacts = walls;
   reduce_to_clumps(model_, state_);
   ready_ = true;
 }
 
+// One parallel region per phase (not one per stage): the first half-kick, drift and sphere
+// positions with the largest move since the last build (one loop over clumps); then, when a
+// sphere moved more than half the skin, the neighbour rebuild; then the contacts, the sums onto
+// clumps, the second half-kick and the blow-up check (one region: pair rows, gather, one loop
+// over clumps). Loops over clumps use schedule(static), so fusing them changes no result.
+// Small systems (below Stepping::parallel_min_spheres) run on one thread: a barrier costs more
+// than their work.
 void World::step() {
   apply_commands();
   if (!ready_) prepare();
-  integrate_first_half(model_, state_);
-  move_geometry(model_, state_);
-  update_spheres(model_, state_);
-  update_neighbours(model_, state_);
-  compute_contacts(model_, state_);
-  reduce_to_clumps(model_, state_);
-  integrate_second_half(model_, state_);
-  check_state(model_, state_);
+  const Model& m = model_;
+  State& s = state_;
+  move_geometry(m, s);  // the blade only; the first half-kick does not read it
+  const size_t nc = s.n_clumps(), ns = s.n_spheres();
+  const bool par = ns >= static_cast<size_t>(std::max(0, m.stepping.parallel_min_spheres));
+  const NeighbourList& nb = s.nb;
+  const bool check_moves = nb.valid && nb.ref_pos.size() == ns;
+  const double width = m.domain.periodic_y ? m.domain.width : 0.0;
+  double max2 = 0;
+#pragma omp parallel if (par)
+  {
+#pragma omp for schedule(static) reduction(max : max2)
+    for (size_t c = 0; c < nc; ++c) {
+      first_half_clump(m, s, c);
+      spheres_clump(m, s, c);
+      if (check_moves)
+        for (int i = s.clump_first_sphere[c]; i < s.clump_first_sphere[c + 1]; ++i) {
+          Vec3 d = s.sphere_pos[i] - nb.ref_pos[i];
+          d.y = min_image(d.y, width);
+          max2 = std::max(max2, norm2(d));
+        }
+    }
+  }
+  const double skin = m.stepping.skin;
+  if (!check_moves || max2 > 0.25 * skin * skin) update_neighbours(m, s, true);
+  long bad = -1;
+  const double vmax2 = m.stepping.max_speed * m.stepping.max_speed;
+#pragma omp parallel if (par)
+  {
+    compute_contacts(m, s);  // the team shares it
+#pragma omp for schedule(static) reduction(max : bad)
+    for (size_t c = 0; c < nc; ++c) {
+      reduce_clump(m, s, c);
+      second_half_clump(m, s, c);
+      const double v2 = norm2(s.vel[c]);
+      if (!(v2 <= vmax2) || !std::isfinite(s.pos[c].x + s.pos[c].y + s.pos[c].z))
+        bad = std::max(bad, static_cast<long>(c));
+    }
+  }
+  s.time += m.stepping.dt;
+  ++s.step;
+  if (bad >= 0) check_state(m, s);  // throws BlowUpError naming the clump
 }
 
 void World::run(int64_t steps) {

@@ -1,0 +1,118 @@
+// Google Benchmark microbenchmarks of the engine's kernels (docs/performance.md): the JKR
+// inversion, one contact evaluation through the law, and the stages of World::step on the
+// settled spheres-5k bench scene (neighbour build, contact forces, integration).
+// Run: build/bin/bench_micro [--benchmark_filter=...]; threads via OMP_NUM_THREADS.
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+#include "bench/scenes.h"
+#include "engine/contact/evaluate.h"
+#include "engine/contact/jkr.h"
+#include "engine/contact/registry.h"
+#include "engine/core/forces.h"
+#include "engine/core/integrate.h"
+#include "engine/core/neighbours.h"
+
+using namespace spreadlab;
+
+namespace {
+
+constexpr double kR = 8e-6, kGamma = 1.4e-3, kE = 1.15e9;
+
+std::vector<double> overlaps(int n) {
+  std::mt19937_64 rng(1);
+  std::vector<double> d(n);
+  const double dc = contact::jkr::critical_overlap(kR, kGamma, kE);
+  for (auto& x : d) x = dc + (2e-8 - dc) * (static_cast<double>(rng() >> 11) * 0x1.0p-53);
+  return d;
+}
+
+void BM_JkrContactRadiusCold(benchmark::State& st) {
+  const auto d = overlaps(1024);
+  size_t i = 0;
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(contact::jkr::contact_radius(d[i++ & 1023], kR, kGamma, kE));
+  }
+}
+BENCHMARK(BM_JkrContactRadiusCold);
+
+// A contact slowly loaded: each call starts from the previous radius (as the engine does).
+void BM_JkrContactRadiusWarm(benchmark::State& st) {
+  const double c = contact::jkr::c_coeff(kGamma, kE);
+  double d = 0, s = 0;
+  for (auto _ : st) {
+    d += 1e-13;
+    if (d > 2e-8) d = 0;
+    s = contact::jkr::sqrt_contact_radius_warm(d, kR, c, static_cast<float>(s));
+    benchmark::DoNotOptimize(s);
+  }
+}
+BENCHMARK(BM_JkrContactRadiusWarm);
+
+void BM_EvaluateJkrMindlin(benchmark::State& st) {
+  Model m = bench::bench_model("spheres-1k");
+  m.finalize();
+  const auto d = overlaps(1024);
+  contact::History h;
+  contact::Geom g;
+  g.n = {0, 0, 1};
+  g.vt = {1e-3, 0, 0};
+  g.vn = -1e-3;
+  g.Rstar = kR;
+  g.mstar = 1e-10;
+  g.dt = 1e-8;
+  size_t i = 0;
+  Vec3 F, M;
+  for (auto _ : st) {
+    g.overlap = d[i++ & 1023];
+    h.bonded = 1;
+    benchmark::DoNotOptimize(contact::evaluate(m.law, m.pair(0, 0), g, kR, h, F, M));
+  }
+}
+BENCHMARK(BM_EvaluateJkrMindlin);
+
+bench::BenchWorld& scene5k() {
+  static bench::BenchWorld w = bench::make_bench_world("spheres-5k", bench::default_cache_dir());
+  return w;
+}
+
+void BM_NeighbourBuild(benchmark::State& st) {
+  World& w = *scene5k().world;
+  for (auto _ : st) update_neighbours(w.model(), w.state(), true);
+  st.counters["spheres/s"] = benchmark::Counter(static_cast<double>(w.state().n_spheres()),
+                                                benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_NeighbourBuild)->Unit(benchmark::kMillisecond);
+
+void BM_ComputeContacts(benchmark::State& st) {
+  World& w = *scene5k().world;
+  for (auto _ : st) compute_contacts(w.model(), w.state());
+  st.counters["spheres/s"] = benchmark::Counter(static_cast<double>(w.state().n_spheres()),
+                                                benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_ComputeContacts)->Unit(benchmark::kMicrosecond);
+
+void BM_Integrate(benchmark::State& st) {
+  World& w = *scene5k().world;
+  for (auto _ : st) {
+    integrate_first_half(w.model(), w.state());
+    update_spheres(w.model(), w.state());
+    integrate_second_half(w.model(), w.state());
+  }
+  st.counters["spheres/s"] = benchmark::Counter(static_cast<double>(w.state().n_spheres()),
+                                                benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_Integrate)->Unit(benchmark::kMicrosecond);
+
+void BM_Step(benchmark::State& st) {
+  World& w = *scene5k().world;
+  for (auto _ : st) w.step();
+  st.counters["sphere-steps/s"] = benchmark::Counter(static_cast<double>(w.state().n_spheres()),
+                                                     benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_Step)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,118 @@
+// Performance paths (docs/performance.md) give the same physics: the threaded step of a small
+// packing (parallel_min_spheres = 0, so 2 threads really split it) has the same state hash as
+// 1 thread; the warm-started JKR inversion finds the cold start's root; the devirtualised law
+// path gives the function-pointer path's bits.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <cstring>
+#include <string>
+#include <random>
+
+#include "engine/contact/evaluate.h"
+#include "engine/contact/jkr.h"
+#include "engine/contact/registry.h"
+#include "engine/core/hash.h"
+#include "engine/core/world.h"
+
+using namespace spreadlab;
+
+namespace {
+
+uint64_t settle(int threads, int steps, bool rolling) {
+  omp_set_num_threads(threads);
+  Model m;
+  Material mat;
+  mat.gamma = 1.4e-3;
+  mat.friction = 0.5;
+  mat.rolling_friction = rolling ? 0.1 : 0.0;
+  m.materials.push_back(mat);
+  m.law = contact::make_law({"jkr", "viscoelastic_e", "mindlin", rolling ? "epsd" : "none", {}});
+  m.stepping.parallel_min_spheres = 0;
+  ClumpType a, b;
+  a.shape = make_clump_template({{{0, 0, 0}, 9e-6}});
+  b.shape = make_clump_template({{{-4e-6, 0, 0}, 8e-6}, {{5e-6, 1e-6, 0}, 7e-6}});
+  m.types = {a, b};
+  const double a0 = 24e-6, L = 8 * a0;
+  m.domain.periodic_y = true;
+  m.domain.width = L;
+  m.planes.push_back({{0, 0, 0}, {0, 0, 1}, 0});
+  m.planes.push_back({{0, 0, 0}, {1, 0, 0}, 0});
+  m.planes.push_back({{L, 0, 0}, {-1, 0, 0}, 0});
+  m.stepping.dt = 0.25 * rayleigh_time(7e-6, mat);
+  World w(std::move(m));
+  std::mt19937_64 rng(11);
+  auto uni = [&]() { return static_cast<double>(rng() >> 11) * 0x1.0p-53 - 0.5; };
+  for (int ix = 0; ix < 8; ++ix)
+    for (int iy = 0; iy < 8; ++iy)
+      for (int iz = 0; iz < 5; ++iz)
+        w.add_clump(static_cast<int>(rng() % 2),
+                    {(ix + 0.5) * a0 + 2e-6 * uni(), (iy + 0.5) * a0 + 2e-6 * uni(), 12e-6 + iz * a0},
+                    normalized(Quat{uni(), uni(), uni(), uni()}), {uni(), uni(), -0.5 + 0.5 * uni()},
+                    {1e4 * uni(), 1e4 * uni(), 0});
+  w.run(steps);
+  omp_set_num_threads(1);
+  return state_hash(w.state());
+}
+
+}  // namespace
+
+TEST(PerformancePaths, ThreadedStepOfASmallPackingHasTheSameHashFor1And2Threads) {
+  EXPECT_EQ(settle(1, 1500, false), settle(2, 1500, false));
+  EXPECT_EQ(settle(1, 600, true), settle(2, 600, true));  // generic (function-pointer) path
+}
+
+TEST(PerformancePaths, WarmStartedJkrRadiusEqualsTheColdStartRootTo1e12) {
+  const double R = 9e-6, gamma = 1.4e-3, E = 1.15e9;
+  const double c = contact::jkr::c_coeff(gamma, E);
+  const double dc = contact::jkr::critical_overlap(R, gamma, E);
+  std::mt19937_64 rng(3);
+  double s_prev = 0, worst = 0;
+  for (int k = 0; k < 20000; ++k) {
+    // a slow random walk of the overlap, with occasional jumps (poor guesses)
+    const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
+    static double d = 0;
+    d = (k % 997 == 0) ? dc + u * (5e-8 - dc) : std::clamp(d + (u - 0.5) * 2e-11, dc, 5e-8);
+    const double cold = contact::jkr::contact_radius(d, R, gamma, E);
+    const double s = contact::jkr::sqrt_contact_radius_warm(d, R, c, static_cast<float>(s_prev));
+    worst = std::max(worst, std::abs(s * s - cold) / cold);
+    s_prev = s;
+  }
+  EXPECT_LT(worst, 1e-12);
+}
+
+TEST(PerformancePaths, DevirtualisedLawGivesTheFunctionPointerPathsBits) {
+  for (const char* normal : {"hertz", "jkr"}) {
+    const contact::Law law = contact::make_law({normal, "viscoelastic_e", "mindlin", "none", {}});
+    ASSERT_NE(contact::fast_kind(law), contact::FastKind::Generic);
+    Material mat;
+    mat.gamma = 1.4e-3;
+    contact::PairParams p = make_pair_params(mat, mat);
+    std::mt19937_64 rng(5);
+    auto uni = [&]() { return static_cast<double>(rng() >> 11) * 0x1.0p-53 - 0.5; };
+    contact::History h1, h2;
+    for (int k = 0; k < 5000; ++k) {
+      contact::Geom g;
+      const Vec3 nv{uni(), uni(), uni() + 1.0};
+      g.n = (1.0 / norm(nv)) * nv;
+      g.overlap = (k % 100 < 90) ? 2e-8 * (uni() + 0.45) : -1e-6;
+      g.Rstar = 8e-6;
+      g.mstar = 1e-10;
+      g.vn = 1e-2 * uni();
+      const Vec3 v{1e-2 * uni(), 1e-2 * uni(), 1e-2 * uni()};
+      g.vt = v - dot(v, g.n) * g.n;
+      g.dt = 1e-8;
+      Vec3 F1, M1, F2, M2;
+      const bool a1 = contact::evaluate(law, p, g, g.Rstar, h1, F1, M1);
+      const bool a2 = std::string(normal) == "jkr"
+                          ? contact::evaluate_fast<contact::FastKind::JkrViscoMindlin>(p, g, h2, F2, M2)
+                          : contact::evaluate_fast<contact::FastKind::HertzViscoMindlin>(p, g, h2, F2, M2);
+      ASSERT_EQ(a1, a2);
+      if (a1) {
+        ASSERT_EQ(0, std::memcmp(&F1, &F2, sizeof F1)) << normal << " step " << k;
+      }
+      ASSERT_EQ(0, std::memcmp(&h1, &h2, sizeof h1)) << normal << " step " << k;
+    }
+  }
+}
