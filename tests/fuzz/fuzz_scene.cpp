@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
+#include <optional>
 #include <string>
 
 #include "engine/scene/scene.h"
@@ -14,15 +16,22 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   using spreadlab::scene::Scene;
+  std::optional<Scene> sc;
   try {
-    Scene sc = Scene::parse(text, "fuzz.toml");
-    const std::string back = sc.to_toml();
-    Scene again = Scene::parse(back, "fuzz-roundtrip.toml");
-    if (again.to_toml() != back) {
-      std::fprintf(stderr, "scene round trip differs\n");
+    sc = Scene::parse(text, "fuzz.toml");
+  } catch (const spreadlab::InputError&) {
+  }
+  if (sc) {  // what a loaded scene writes must load again, to the same text: any error aborts
+    const std::string back = sc->to_toml();
+    try {
+      if (Scene::parse(back, "fuzz-roundtrip.toml").to_toml() != back) {
+        std::fprintf(stderr, "scene round trip differs\n");
+        std::abort();
+      }
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "scene round trip fails: %s\n", e.what());
       std::abort();
     }
-  } catch (const spreadlab::InputError&) {
   }
   // The same text as a --set assignment (first line only).
   try {
