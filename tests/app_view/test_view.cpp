@@ -81,6 +81,7 @@ scene::Scene tiny_scene() {
   scene::Scene sc = scene::Scene::load(std::string(SPREADLAB_SOURCE_DIR) + "/assets/scenes/ci.toml");
   sc.set("powder.clumps=60");
   sc.set("run.layer_length_over_D=4");
+  sc.set("blade.gap_over_D=2.0");  // the tests check heights against it
   sc.set(std::string("bed.cache_dir=\"") + SPREADLAB_TEST_BED_CACHE + "\"");
   return sc;
 }
@@ -217,7 +218,7 @@ TEST(ViewApp, GapSliderMovesTheBladeEdgeToTheNewHeightInTheEngine) {
   ViewApp app(tiny_options());
   app.set_speed(0.01);  // slow blade: the run lasts while the gap changes
   ASSERT_TRUE(frames_until(app, [&] { return in_phase(app, EnginePhase::Spread); })) << app.engine_frame()->status;
-  EXPECT_NEAR(app.blade_edge_over_D(), 2.0, 1e-6);  // ci.toml's gap, reached by the lift
+  EXPECT_NEAR(app.blade_edge_over_D(), 2.0, 1e-6);  // the scene's gap, reached by the lift
   app.set_gap_over_D(3.0);
   // the command reaches the engine at once (next publish) ...
   ASSERT_TRUE(frames_until(app, [&] {
