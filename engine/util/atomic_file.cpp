@@ -31,8 +31,11 @@ void write_file_atomic(const std::string& path, std::string_view content) {
     p += n;
     left -= static_cast<size_t>(n);
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    int err = errno;
+  const bool synced = ::fsync(fd) == 0;
+  int err = errno;
+  const bool closed = ::close(fd) == 0;  // always close, even when fsync failed
+  if (!closed && synced) err = errno;
+  if (!synced || !closed) {
     ::unlink(tmp.c_str());
     throw std::runtime_error(path + ": write failed: " + std::strerror(err));
   }
