@@ -1,5 +1,7 @@
 // spreadlab: DEM simulation of powder spreading. See `spreadlab --help`.
 #include <cstdio>
+#include <cstdlib>
+#include <unistd.h>
 #include <exception>
 
 #include <CLI/CLI.hpp>
@@ -8,6 +10,15 @@
 #include "engine/util/errors.h"
 
 int main(int argc, char** argv) {
+  // OpenMP threads that wait at a barrier spin for a long time by default (libgomp: ~3e5
+  // spins). On a 2-core machine shared with other work that makes every step wait for a
+  // descheduled thread (measured: 7x slower pouring under load). A short spin then sleep
+  // costs little when the machine is idle. libgomp reads the variable when it loads, so set
+  // it and re-execute once; a user's own OMP_WAIT_POLICY / GOMP_SPINCOUNT wins.
+  if (!std::getenv("OMP_WAIT_POLICY") && !std::getenv("GOMP_SPINCOUNT")) {
+    ::setenv("GOMP_SPINCOUNT", "10000", 1);
+    ::execv("/proc/self/exe", argv);  // returns only on failure: then run as we are
+  }
   CLI::App app{"spreadlab: DEM simulation of powder spreading in powder-bed additive manufacturing"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "spreadlab 0.1");

@@ -7,6 +7,8 @@ cd "$(dirname "$0")/.."
 bash scripts/deps.sh
 bash scripts/build.sh -DSPREADLAB_TESTS=ON
 export SPREADLAB_CACHE="${SPREADLAB_CACHE:-$PWD/build/cache}"
+# short OpenMP spin before sleeping: test executables do not re-exec as spreadlab does
+export GOMP_SPINCOUNT="${GOMP_SPINCOUNT:-10000}"
 (cd build && ctest --output-on-failure -j1 --timeout 900)
 if [ -x scripts/sanitize-tests.sh ] || [ -f scripts/sanitize-tests.sh ]; then
   bash scripts/sanitize-tests.sh
