@@ -1,0 +1,186 @@
+// spreadlab gap ...: the sim-to-real diagnosis (gap-diagnosis.md).
+//   gap effects                          the candidate effects (name, keys, off, range)
+//   gap observe RUNDIR... --out OBS.json observations (mean and spread over seeds) from runs
+//   gap diagnose --real OBS.json --scene SCENE.toml [--effects a,b] [--fidelity fast|paper]
+//                [--withhold KEY=VALUES] [--replicates R] [--jobs N] --out DIR
+//   gap selftest [--trials N] [--seed S] [--fidelity fast] [--scene SCENE] --out DIR
+// Simulations are child processes of this executable, cached by scene hash in --cache
+// (default $SPREADLAB_CACHE/gap or ~/.cache/spreadlab/gap), so a re-run is free.
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "app/commands.h"
+#include "engine/gap/diagnose.h"
+#include "engine/gap/effects.h"
+#include "engine/gap/observations.h"
+#include "engine/gap/selftest.h"
+#include "engine/gap/simulator.h"
+#include "engine/util/atomic_file.h"
+#include "engine/util/errors.h"
+
+namespace spreadlab::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string default_cache() {
+  if (const char* c = std::getenv("SPREADLAB_CACHE"); c && *c) return std::string(c) + "/gap";
+  if (const char* h = std::getenv("HOME"); h && *h) return std::string(h) + "/.cache/spreadlab/gap";
+  return ".spreadlab-cache/gap";
+}
+
+struct SimArgs {
+  std::string scene, fidelity = "fast", effects, cache, engine;
+  std::vector<std::string> sets;
+  int replicates = 1, baseline_replicates = 2, grid = 2, jobs = 0, threads = 1;
+  long long seed = 1;
+};
+
+void add_sim_options(CLI::App* c, SimArgs& a, bool scene_required, bool seed_option = true) {
+  auto* o = c->add_option("--scene", a.scene, "the model: a scene file (TOML)");
+  if (scene_required) o->required();
+  c->add_option("--set", a.sets, "override a scene key of the model, KEY=VALUE (repeatable)");
+  c->add_option("--effects", a.effects, "candidate effects, comma separated (default: all; see `gap effects`)");
+  c->add_option("--fidelity", a.fidelity, "fast (a tiny domain: 150 clumps, 10 D layer) | paper (the scene as given)");
+  c->add_option("--replicates", a.replicates, "seeds per effect strength and per shrink point (default 1)")
+      ->check(CLI::Range(1, 100));
+  c->add_option("--baseline-replicates", a.baseline_replicates, "seeds of the baseline, for the noise (default 2)")
+      ->check(CLI::Range(2, 100));
+  c->add_option("--grid", a.grid, "strengths simulated per effect besides the baseline's (default 2)")
+      ->check(CLI::Range(1, 20));
+  c->add_option("--jobs", a.jobs, "simulations at a time (default: all cores)")->check(CLI::NonNegativeNumber);
+  c->add_option("--threads-per-run", a.threads, "threads of each simulation (default 1)")->check(CLI::PositiveNumber);
+  c->add_option("--engine", a.engine, "the spreadlab executable the simulations run with (default: this one)");
+  c->add_option("--cache", a.cache, "simulation cache folder (default $SPREADLAB_CACHE/gap or ~/.cache/spreadlab/gap)");
+  if (seed_option) c->add_option("--seed", a.seed, "first replicate seed of the model runs (default 1)");
+}
+
+scene::Scene model_scene(const SimArgs& a) {
+  scene::Scene s = a.scene.empty() ? scene::Scene::load(std::string(SPREADLAB_SOURCE_DIR) + "/assets/scenes/ci.toml") : scene::Scene::load(a.scene);
+  for (const auto& x : a.sets) s.set(x);
+  gap::apply_fidelity(s, a.fidelity);
+  return s;
+}
+
+gap::DiagnoseOptions diag_options(const SimArgs& a) {
+  gap::DiagnoseOptions d;
+  d.effects = gap::parse_effect_list(a.effects);
+  d.replicates = a.replicates;
+  d.baseline_replicates = a.baseline_replicates;
+  d.grid_points = a.grid;
+  d.seed = a.seed;
+  return d;
+}
+
+std::unique_ptr<gap::EngineSimulator> make_sim(const SimArgs& a) {
+  const int jobs = a.jobs > 0 ? a.jobs : std::max(1u, std::thread::hardware_concurrency());
+  return std::make_unique<gap::EngineSimulator>(a.engine.empty() ? gap::self_exe() : a.engine, a.cache.empty() ? default_cache() : a.cache, jobs,
+                                                a.threads);
+}
+
+void add_gap(CLI::App& app) {
+  CLI::App* gapc = app.add_subcommand("gap", "sim-to-real gap diagnosis: observe, diagnose, selftest, effects");
+  gapc->require_subcommand(1);
+
+  CLI::App* eff = gapc->add_subcommand("effects", "list the candidate effects (name, scene keys, off value, range)");
+  eff->callback([] {
+    for (const auto& e : gap::effects()) {
+      std::string keys;
+      for (const auto& k : e.keys) keys += (keys.empty() ? "" : ",") + k;
+      std::printf("%-20s %-28s off %-8g range [%g, %g]%s%s  %s\n", e.name.c_str(), keys.c_str(), e.off, e.lo, e.hi,
+                  e.log_scale ? " log" : "", e.discrete ? " discrete" : "", e.strength_doc.c_str());
+    }
+    std::printf("(air drag: not an engine feature yet)\n");
+  });
+
+  auto ob = std::make_shared<std::pair<std::vector<std::string>, std::string>>();
+  CLI::App* obs = gapc->add_subcommand("observe", "observations (mean and spread over seeds, grouped by gap and speed) from run directories");
+  obs->add_option("RUNDIR", ob->first, "run directories (their analyses are run first when missing)")->required();
+  obs->add_option("--out", ob->second, "observations file to write (JSON)")->required();
+  obs->callback([ob] {
+    std::vector<gap::RunObservables> runs;
+    for (const auto& d : ob->first) runs.push_back(gap::observe_run_dir(d));
+    gap::Observations o = gap::combine_runs(runs);
+    o.description = "spreadlab gap observe of " + std::to_string(runs.size()) + " runs";
+    gap::write_observations(ob->second, o);
+    std::printf("gap observe: %zu observations from %zu runs -> %s\n", o.items.size(), runs.size(), ob->second.c_str());
+  });
+
+  auto da = std::make_shared<SimArgs>();
+  auto dreal = std::make_shared<std::string>();
+  auto dout = std::make_shared<std::string>();
+  auto dwith = std::make_shared<std::string>();
+  auto dnoresim = std::make_shared<bool>(false);
+  CLI::App* dg = gapc->add_subcommand("diagnose", "where the gap lies, which effect causes it, how far it shrinks");
+  dg->add_option("--real", *dreal, "observations file (JSON, gap-diagnosis.md)")->required();
+  add_sim_options(dg, *da, true);
+  dg->add_option("--withhold", *dwith,
+                 "data kept out of the fit: gap_over_D=V,... | speed=V,... | observable=NAME,... | none "
+                 "(default: the largest gap; with one condition, every other observable)");
+  dg->add_flag("--no-resimulate", *dnoresim, "shrink from the interpolated response instead of a new simulation");
+  dg->add_option("--out", *dout, "output folder (gap_report.json, report.md, gap_map.png, attribution.png)")->required();
+  dg->callback([da, dreal, dout, dwith, dnoresim] {
+    const gap::Observations real = gap::read_observations(*dreal);
+    const scene::Scene s = model_scene(*da);
+    gap::DiagnoseOptions d = diag_options(*da);
+    d.withhold = *dwith;
+    d.resimulate_shrink = !*dnoresim;
+    auto sim = make_sim(*da);
+    const gap::Diagnosis r = gap::diagnose(real, s, d, *sim);
+    r.files.write(*dout);
+    std::printf("gap diagnose: best effect %s", r.best_effect.c_str());
+    if (r.best_effect != "none") std::printf(" (strength %.4g)", r.best_strength);
+    const auto& sh = r.report["shrink"];
+    if (sh.contains("calibration"))
+      std::printf("; calibration chi2 %.4g -> %.4g", sh["calibration"]["chi2_before"].get<double>(),
+                  sh["calibration"]["chi2_after"].get<double>());
+    if (sh.contains("withheld") && sh["withheld"].is_object())
+      std::printf("; withheld chi2 %.4g -> %.4g", sh["withheld"]["chi2_before"].get<double>(),
+                  sh["withheld"]["chi2_after"].get<double>());
+    std::printf("; %d simulations run -> %s\n", sim->runs_done(), dout->c_str());
+  });
+
+  auto sa = std::make_shared<SimArgs>();
+  auto so = std::make_shared<gap::SelftestOptions>();
+  auto sout = std::make_shared<std::string>();
+  auto shidden = std::make_shared<std::string>();
+  auto sgaps = std::make_shared<std::vector<double>>(std::vector<double>{1.5, 2.5});
+  auto sseed = std::make_shared<unsigned long long>(1);
+  CLI::App* st = gapc->add_subcommand("selftest", "blind check: a hidden effect and strength, synthetic data, the diagnosis not told");
+  st->add_option("--trials", so->trials, "trials (default 2)")->check(CLI::Range(1, 1000));
+  st->add_option("--seed", *sseed, "seed of the hidden draws and the noise (default 1)");
+  add_sim_options(st, *sa, false, false);
+  st->add_option("--hidden", *shidden, "effects that may be hidden (default: the candidates)");
+  st->add_option("--gaps", *sgaps, "gaps of the synthetic data; the last is withheld (default 1.5 2.5)");
+  st->add_option("--noise", so->noise_rel, "relative measurement noise (default 0.03)");
+  st->add_option("--truth-replicates", so->truth_replicates, "seeds of each hidden-truth simulation (default 2)")
+      ->check(CLI::Range(1, 100));
+  st->add_option("--out", *sout, "output folder (selftest.json, selftest.md, trial*/)")->required();
+  st->callback([sa, so, sout, shidden, sgaps, sseed] {
+    const scene::Scene s = model_scene(*sa);
+    gap::SelftestOptions o = *so;
+    o.seed = *sseed;
+    o.gaps = *sgaps;
+    o.diagnose = diag_options(*sa);
+    if (!shidden->empty()) o.hidden = gap::parse_effect_list(*shidden);
+    for (double g : o.gaps) gap::check_condition(s, g, o.speed, "--gaps");
+    auto sim = make_sim(*sa);
+    const gap::SelftestResult r = gap::selftest(s, o, *sim, *sout);
+    fs::create_directories(*sout);
+    write_file_atomic(*sout + "/selftest.json", r.json.dump(2) + "\n");
+    write_file_atomic(*sout + "/selftest.md", r.markdown);
+    std::printf("gap selftest: named %d of %d; median withheld shrink %s; %.0f s -> %s\n", r.json["named"].get<int>(),
+                o.trials, r.json["median_withheld_shrink"].dump().c_str(), r.json["wall_seconds"].get<double>(),
+                sout->c_str());
+  });
+}
+
+const CommandRegistrar reg("gap", &add_gap);
+
+}  // namespace
+}  // namespace spreadlab::app

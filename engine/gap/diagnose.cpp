@@ -1,0 +1,540 @@
+#include "engine/gap/diagnose.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "engine/gap/plots.h"
+#include "engine/gap/stats.h"
+#include "engine/scene/spreading_case.h"
+#include "engine/util/errors.h"
+
+namespace spreadlab::gap {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+bool same(double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(std::abs(a), std::abs(b)) + 1e-12; }
+
+std::string g(double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
+}
+
+struct Condition {
+  double gap, speed;
+  bool calibration = false;  // holds at least one calibration observation
+};
+
+double value_of(const RunObservables& r, const Observation& o) {
+  if (!same(r.gap_over_D, o.gap_over_D) || !same(r.speed, o.speed)) return kNaN;
+  if (o.at_over_D) {
+    auto it = r.profile.find(o.observable);
+    if (it == r.profile.end()) return kNaN;
+    for (const auto& [at, v] : it->second)
+      if (same(at, *o.at_over_D)) return v;
+    return kNaN;
+  }
+  auto it = r.scalar.find(o.observable);
+  return it == r.scalar.end() ? kNaN : it->second;
+}
+
+double chi2_over(const std::vector<double>& z, const std::vector<bool>& use, int* n = nullptr) {
+  double c = 0;
+  int k = 0;
+  for (size_t i = 0; i < z.size(); ++i)
+    if (use[i] && std::isfinite(z[i])) {
+      c += z[i] * z[i];
+      ++k;
+    }
+  if (n) *n = k;
+  return c;
+}
+
+}  // namespace
+
+scene::Scene condition_scene(const scene::Scene& base, double gap, double speed, long long seed) {
+  scene::Scene s = base;
+  s.set_value("blade.gap_over_D", gap, "observations");
+  s.set_value("blade.speed", speed, "observations");
+  s.set_value("run.seed", static_cast<long long>(seed), "gap replicates");
+  return s;
+}
+
+void check_condition(const scene::Scene& base, double gap, double speed, const std::string& where) {
+  try {
+    scene::Scene s = condition_scene(base, gap, speed, base.integer("run.seed"));
+    scene::Scene small = s;
+    small.set_value("powder.clumps", 4LL, "check");
+    const auto powder = scene::sample_case_powder(small);
+    const Model m = scene::build_model(small, powder);
+    scene::case_params(s, m);
+    const double dmax = 2 * m.max_sphere_radius();
+    (void)dmax;
+  } catch (const InputError& e) {
+    throw InputError(where + ": the scene cannot run gap_over_D=" + g(gap) + ", speed=" + g(speed) + ": " + e.what());
+  }
+}
+
+void sim_stats(const Observations& o, const std::vector<RunObservables>& runs, std::vector<double>& mean,
+               std::vector<double>& sd) {
+  mean.assign(o.items.size(), kNaN);
+  sd.assign(o.items.size(), kNaN);
+  for (size_t i = 0; i < o.items.size(); ++i) {
+    std::vector<double> v;
+    for (const auto& r : runs) {
+      const double x = value_of(r, o.items[i]);
+      if (std::isfinite(x)) v.push_back(x);
+    }
+    if (v.empty()) continue;
+    double m = 0;
+    for (double x : v) m += x;
+    m /= v.size();
+    double var = 0;
+    for (double x : v) var += (x - m) * (x - m);
+    mean[i] = m;
+    sd[i] = v.size() > 1 ? std::sqrt(var / (v.size() - 1)) : kNaN;
+  }
+}
+
+std::vector<bool> withheld_mask(const Observations& o, const std::string& spec, std::string* desc) {
+  std::vector<bool> w(o.items.size(), false);
+  std::set<std::pair<double, double>> conds;
+  for (const auto& ob : o.items) conds.insert({ob.gap_over_D, ob.speed});
+  if (spec == "none") {
+    if (desc) *desc = "nothing withheld";
+    return w;
+  }
+  if (spec.empty()) {
+    if (conds.size() >= 2) {  // the largest gap (at the last speed)
+      double gmax = 0;
+      for (const auto& c : conds) gmax = std::max(gmax, c.first);
+      for (size_t i = 0; i < w.size(); ++i) w[i] = same(o.items[i].gap_over_D, gmax);
+      if (desc) *desc = "default: the conditions at gap_over_D=" + g(gmax);
+    } else {  // one condition: every other observable of the vocabulary
+      std::set<std::string> held;
+      bool alt = false;
+      for (const auto& info : observables()) {
+        if (alt) held.insert(info.name);
+        alt = !alt;
+      }
+      std::string names;
+      for (size_t i = 0; i < w.size(); ++i) w[i] = held.count(o.items[i].observable) > 0;
+      for (const auto& h : held) names += (names.empty() ? "" : ",") + h;
+      if (desc) *desc = "default (one condition): observables " + names;
+    }
+  } else {
+    const auto eq = spec.find('=');
+    if (eq == std::string::npos) throw InputError("--withhold: expected KEY=V1,V2,... (KEY: gap_over_D, speed, observable)");
+    const std::string key = spec.substr(0, eq);
+    std::vector<std::string> vals;
+    std::stringstream ss(spec.substr(eq + 1));
+    for (std::string t; std::getline(ss, t, ',');)
+      if (!t.empty()) vals.push_back(t);
+    if (vals.empty()) throw InputError("--withhold: no values after '" + key + "='");
+    for (const auto& v : vals) {
+      bool hit = false;
+      for (size_t i = 0; i < w.size(); ++i) {
+        const auto& ob = o.items[i];
+        bool m = false;
+        if (key == "observable") {
+          if (!find_observable(v)) throw InputError("--withhold: unknown observable '" + v + "'");
+          m = ob.observable == v;
+        } else if (key == "gap_over_D" || key == "speed") {
+          double x = 0;
+          try {
+            x = std::stod(v);
+          } catch (...) {
+            throw InputError("--withhold: '" + v + "' is not a number");
+          }
+          m = same(key == "speed" ? ob.speed : ob.gap_over_D, x);
+        } else {
+          throw InputError("--withhold: unknown key '" + key + "' (known: gap_over_D, speed, observable)");
+        }
+        if (m) w[i] = hit = true;
+      }
+      if (!hit) throw InputError("--withhold: no observation has " + key + "=" + v);
+    }
+    if (desc) *desc = spec;
+  }
+  if (std::all_of(w.begin(), w.end(), [](bool b) { return b; }))
+    throw InputError("--withhold: every observation would be withheld; nothing left to fit");
+  return w;
+}
+
+Diagnosis diagnose(const Observations& real, const scene::Scene& base, const DiagnoseOptions& opt_in, Simulator& sim) {
+  DiagnoseOptions opt = opt_in;
+  if (opt.effects.empty())
+    for (const auto& e : effects()) opt.effects.push_back(&e);
+  opt.baseline_replicates = std::max(2, opt.baseline_replicates);
+  opt.replicates = std::max(1, opt.replicates);
+  const size_t N = real.items.size();
+
+  // conditions
+  std::vector<Condition> conds;
+  std::string wdesc;
+  const std::vector<bool> W = withheld_mask(real, opt.withhold, &wdesc);
+  for (size_t i = 0; i < N; ++i) {
+    const auto& ob = real.items[i];
+    auto it = std::find_if(conds.begin(), conds.end(),
+                           [&](const Condition& c) { return same(c.gap, ob.gap_over_D) && same(c.speed, ob.speed); });
+    if (it == conds.end()) {
+      check_condition(base, ob.gap_over_D, ob.speed, "observations[" + std::to_string(i) + "]");
+      conds.push_back({ob.gap_over_D, ob.speed, false});
+      it = conds.end() - 1;
+    }
+    if (!W[i]) it->calibration = true;
+  }
+  std::vector<double> y(N), sy(N);
+  for (size_t i = 0; i < N; ++i) {
+    y[i] = real.items[i].value;
+    sy[i] = real.items[i].sigma;
+  }
+  auto scenes_for = [&](const scene::Scene& s, int reps, bool calib_only) {
+    std::vector<scene::Scene> v;
+    for (const auto& c : conds) {
+      if (calib_only && !c.calibration) continue;
+      for (int r = 0; r < reps; ++r) v.push_back(condition_scene(s, c.gap, c.speed, opt.seed + r));
+    }
+    return v;
+  };
+
+  // baseline and its noise
+  std::vector<double> m0, sd;
+  sim_stats(real, sim.run(scenes_for(base, opt.baseline_replicates, false), "baseline"), m0, sd);
+  std::vector<bool> valid(N), calib(N), held(N);
+  for (size_t i = 0; i < N; ++i) {
+    valid[i] = std::isfinite(m0[i]);
+    if (!std::isfinite(sd[i])) sd[i] = 0;
+    calib[i] = valid[i] && !W[i];
+    held[i] = valid[i] && W[i];
+  }
+  auto err_of = [&](int reps) {
+    std::vector<double> e(N);
+    for (size_t i = 0; i < N; ++i) e[i] = sd[i] / std::sqrt(static_cast<double>(reps));
+    return e;
+  };
+  const std::vector<double> e0 = err_of(opt.baseline_replicates), eR = err_of(opt.replicates);
+  std::vector<double> z0(N, kNaN);
+  for (size_t i = 0; i < N; ++i)
+    if (valid[i]) z0[i] = z_score(y[i], sy[i], m0[i], e0[i]);
+  int n_cal = 0, n_held = 0, n_valid = 0;
+  const double chi2_cal0 = chi2_over(z0, calib, &n_cal), chi2_held0 = chi2_over(z0, held, &n_held);
+  const double chi2_all0 = chi2_over(z0, valid, &n_valid);
+  if (n_cal == 0) throw InputError("no calibration observation could be simulated (all unavailable or withheld)");
+
+  nlohmann::json rep;
+  rep["chi2_baseline"] = chi2_all0;
+  rep["n_observations"] = n_valid;
+  rep["n_calibration"] = n_cal;
+  rep["n_withheld"] = n_held;
+  rep["withheld"] = wdesc;
+  rep["noise_model"] = "sigma_sim = sd over " + std::to_string(opt.baseline_replicates) +
+                       " baseline seeds / sqrt(replicates of the point)";
+
+  // --- localisation
+  std::vector<size_t> order;
+  for (size_t i = 0; i < N; ++i)
+    if (valid[i]) order.push_back(i);
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return std::abs(z0[a]) > std::abs(z0[b]); });
+  nlohmann::json loc = nlohmann::json::array();
+  for (size_t i : order) {
+    const auto& ob = real.items[i];
+    nlohmann::json e = {{"observable", ob.observable}, {"gap_over_D", ob.gap_over_D}, {"speed", ob.speed}};
+    if (ob.at_over_D) e["at_over_D"] = *ob.at_over_D;
+    e["region"] = find_observable(ob.observable)->region;
+    e["real"] = y[i];
+    e["sigma"] = sy[i];
+    e["sim"] = m0[i];
+    e["sim_sigma"] = e0[i];
+    e["z"] = z0[i];
+    e["withheld"] = static_cast<bool>(W[i]);
+    loc.push_back(e);
+  }
+  rep["localization"] = loc;
+  nlohmann::json unavailable = nlohmann::json::array();
+  for (size_t i = 0; i < N; ++i)
+    if (!valid[i]) unavailable.push_back(real.items[i].key());
+  rep["unavailable"] = unavailable;
+  auto groups = [&](auto keyf) {
+    std::map<std::string, std::pair<double, int>> m;
+    for (size_t i = 0; i < N; ++i)
+      if (valid[i]) {
+        auto& p = m[keyf(i)];
+        p.first += z0[i] * z0[i];
+        p.second++;
+      }
+    nlohmann::json a = nlohmann::json::array();
+    for (const auto& [k, p] : m)
+      a.push_back({{"group", k}, {"n", p.second}, {"chi2", p.first}, {"chi2_per_point", p.first / p.second},
+                   {"stands_out", p.first / p.second >= 4.0}});
+    std::sort(a.begin(), a.end(), [](const auto& u, const auto& v) { return u["chi2_per_point"] > v["chi2_per_point"]; });
+    return a;
+  };
+  rep["groups"] = {
+      {"by_observable", groups([&](size_t i) { return real.items[i].observable; })},
+      {"by_condition", groups([&](size_t i) { return real.items[i].condition(); })},
+      {"by_region", groups([&](size_t i) { return find_observable(real.items[i].observable)->region; })}};
+
+  // --- attribution
+  struct Cand {
+    const Effect* e;
+    Response r;
+    Fit fit;
+    double b;  // baseline strength
+    double bic_v;
+    std::vector<double> sig;
+  };
+  std::vector<Cand> cands;
+  // every effect's grid in one batch (so `jobs` simulations run at a time)
+  struct Pending {
+    size_t cand, k, first, count;
+  };
+  std::vector<Pending> pending;
+  std::vector<scene::Scene> batch;
+  for (const Effect* e : opt.effects) {
+    Cand c{e, {}, {}, e->baseline ? e->baseline(base) : e->off, 0, {}};
+    c.r.log_scale = e->log_scale;
+    c.r.discrete = e->discrete;
+    for (double s : e->grid(base, opt.grid_points)) {
+      c.r.strengths.push_back(s);
+      const bool is_base = e->log_scale ? std::abs(std::log(s / c.b)) < 1e-9 : std::abs(s - c.b) < 1e-12;
+      c.r.mean.push_back(m0);
+      c.r.err.push_back(is_base ? e0 : eR);
+      if (is_base) continue;
+      const auto sc = scenes_for(with_effect(base, *e, s), opt.replicates, true);
+      pending.push_back({cands.size(), c.r.strengths.size() - 1, batch.size(), sc.size()});
+      batch.insert(batch.end(), sc.begin(), sc.end());
+    }
+    cands.push_back(std::move(c));
+  }
+  const auto results = sim.run(batch, "responses");
+  for (const auto& pd : pending) {
+    std::vector<double> m, s_unused;
+    sim_stats(real, std::vector<RunObservables>(results.begin() + pd.first, results.begin() + pd.first + pd.count), m,
+              s_unused);
+    for (size_t i = 0; i < N; ++i)
+      if (!std::isfinite(m[i])) m[i] = m0[i];  // withheld conditions are not simulated here
+    cands[pd.cand].r.mean[pd.k] = m;
+  }
+  for (Cand& c : cands) {
+    std::vector<double> yy = y, ss = sy;
+    for (size_t i = 0; i < N; ++i)
+      if (!valid[i]) yy[i] = ss[i] = 1;  // masked out below
+    c.fit = fit_strength(c.r, yy, ss, calib);
+    c.bic_v = bic(c.fit.chi2, 1, n_cal);
+    std::vector<double> mf, ef;
+    c.r.at(c.fit.strength, mf, ef);
+    for (size_t i = 0; i < N; ++i)
+      if (calib[i]) c.sig.push_back((mf[i] - m0[i]) / std::sqrt(sy[i] * sy[i] + e0[i] * e0[i]));
+  }
+  std::vector<double> bics{bic(chi2_cal0, 0, n_cal)};
+  for (const auto& c : cands) bics.push_back(c.bic_v);
+  const auto w = bic_weights(bics);
+  std::vector<size_t> rank(cands.size());
+  for (size_t k = 0; k < rank.size(); ++k) rank[k] = k;
+  std::sort(rank.begin(), rank.end(), [&](size_t a, size_t b) { return cands[a].bic_v < cands[b].bic_v; });
+  const bool none_best = cands.empty() || bics[0] <= cands[rank[0]].bic_v;
+  Diagnosis d;
+  const Cand* best = none_best ? nullptr : &cands[rank[0]];
+  d.best_effect = best ? best->e->name : "none";
+  d.best_strength = best ? best->fit.strength : 0;
+  nlohmann::json attr = nlohmann::json::array();
+  for (size_t k : rank) {
+    const Cand& c = cands[k];
+    std::vector<double> mf, ef;
+    c.r.at(c.fit.strength, mf, ef);
+    // what it explains: the calibration points whose |z| drops most
+    std::vector<std::pair<double, size_t>> gain;
+    for (size_t i = 0; i < N; ++i)
+      if (calib[i]) gain.push_back({std::abs(z0[i]) - std::abs(z_score(y[i], sy[i], mf[i], ef[i])), i});
+    std::sort(gain.rbegin(), gain.rend());
+    nlohmann::json ex = nlohmann::json::array();
+    for (size_t q = 0; q < std::min<size_t>(3, gain.size()); ++q) {
+      const size_t i = gain[q].second;
+      ex.push_back({{"observation", real.items[i].key()}, {"z_before", z0[i]},
+                    {"z_after", z_score(y[i], sy[i], mf[i], ef[i])}});
+    }
+    nlohmann::json e = {{"effect", c.e->name},
+                        {"strength", c.fit.strength},
+                        {"strength_ci", {c.fit.lo, c.fit.hi}},
+                        {"baseline_strength", c.b},
+                        {"at_range_edge", c.fit.at_edge},
+                        {"discrete", c.e->discrete},
+                        {"simulated_strengths", c.r.strengths},
+                        {"chi2", c.fit.chi2},
+                        {"bic", c.bic_v},
+                        {"weight", w[k + 1]},
+                        {"explains", ex}};
+    if (best) e["signature_correlation_with_best"] = cosine_similarity(best->sig, c.sig);
+    attr.push_back(e);
+  }
+  attr.push_back({{"effect", "none"}, {"chi2", chi2_cal0}, {"bic", bics[0]}, {"weight", w[0]}});
+  rep["attribution"] = attr;
+  rep["best_effect"] = d.best_effect;
+  nlohmann::json conf = nlohmann::json::array();
+  if (best) {
+    for (const auto& c : cands) {
+      if (&c == best) continue;
+      const double r = cosine_similarity(best->sig, c.sig);
+      const bool explains_enough = (chi2_cal0 - c.fit.chi2) >= 0.5 * (chi2_cal0 - best->fit.chi2);
+      if (r > opt.confound_correlation && explains_enough) {
+        conf.push_back(c.e->name);
+        d.confounded_with.push_back(c.e->name);
+      }
+    }
+  }
+  rep["confounded_with"] = conf;
+  if (best) {
+    rep["best_strength"] = best->fit.strength;
+    rep["best_strength_ci"] = {best->fit.lo, best->fit.hi};
+  }
+
+  // --- shrink
+  nlohmann::json sh;
+  std::vector<double> z1(N, kNaN);
+  if (best) {
+    std::vector<double> m1, e1;
+    bool resim = opt.resimulate_shrink;
+    if (resim) {
+      std::vector<double> unused;
+      sim_stats(real, sim.run(scenes_for(with_effect(base, *best->e, best->fit.strength), opt.replicates, false), "shrink"),
+                m1, unused);
+      e1 = eR;
+    } else {
+      best->r.at(best->fit.strength, m1, e1);
+    }
+    for (size_t i = 0; i < N; ++i)
+      if (valid[i] && std::isfinite(m1[i])) z1[i] = z_score(y[i], sy[i], m1[i], e1[i]);
+    auto part = [&](const std::vector<bool>& use, double before) {
+      int n = 0;
+      const double after = chi2_over(z1, use, &n);
+      nlohmann::json p = {{"chi2_before", before}, {"chi2_after", after}, {"n", n},
+                          {"rms_z_before", n ? std::sqrt(before / n) : 0.0}, {"rms_z_after", n ? std::sqrt(after / n) : 0.0}};
+      p["fraction"] = before > 0 ? 1.0 - after / before : 0.0;
+      return p;
+    };
+    sh["effect"] = best->e->name;
+    sh["strength"] = best->fit.strength;
+    sh["resimulated"] = resim;
+    sh["calibration"] = part(calib, chi2_cal0);
+    if (n_held > 0) sh["withheld"] = part(held, chi2_held0);
+    else sh["withheld"] = nullptr;
+    // predicted by the interpolated response (calibration)
+    sh["predicted_calibration_chi2"] = best->fit.chi2;
+    nlohmann::json per = nlohmann::json::object();
+    for (size_t i = 0; i < N; ++i)
+      if (valid[i] && std::isfinite(z1[i])) {
+        auto& p = per[real.items[i].observable];
+        if (p.is_null()) p = {{"chi2_before", 0.0}, {"chi2_after", 0.0}, {"n", 0}};
+        p["chi2_before"] = p.value("chi2_before", 0.0) + z0[i] * z0[i];
+        p["chi2_after"] = p.value("chi2_after", 0.0) + z1[i] * z1[i];
+        p["n"] = p.value("n", 0) + 1;
+      }
+    sh["by_observable"] = per;
+    const double fc = sh["calibration"]["fraction"];
+    bool over = false;
+    if (n_held > 0) {
+      const double fw = sh["withheld"]["fraction"];
+      over = fc >= 0.3 && fw < 0.5 * fc;
+    }
+    sh["over_fitting"] = over;
+  } else {
+    sh = {{"effect", "none"}, {"note", "no candidate effect lowers the BIC below the baseline's"}};
+  }
+  rep["shrink"] = sh;
+  d.report = rep;
+
+  // --- files
+  std::vector<std::string> rows, cols;
+  for (size_t i = 0; i < N; ++i) {
+    const auto& ob = real.items[i];
+    const std::string r = ob.observable + (ob.at_over_D ? "@" + g(*ob.at_over_D) : "");
+    if (std::find(rows.begin(), rows.end(), r) == rows.end()) rows.push_back(r);
+    if (std::find(cols.begin(), cols.end(), ob.condition()) == cols.end()) cols.push_back(ob.condition());
+  }
+  std::vector<std::vector<double>> cell(rows.size(), std::vector<double>(cols.size(), kNaN));
+  for (size_t i = 0; i < N; ++i) {
+    const auto& ob = real.items[i];
+    const std::string r = ob.observable + (ob.at_over_D ? "@" + g(*ob.at_over_D) : "");
+    const size_t ri = std::find(rows.begin(), rows.end(), r) - rows.begin();
+    const size_t ci = std::find(cols.begin(), cols.end(), ob.condition()) - cols.begin();
+    cell[ri][ci] = z0[i];
+  }
+  d.files.add("gap_map.png", gap_map_png(rows, cols, cell, "gap map: z = (real - sim) / sigma at the baseline"));
+  std::vector<std::string> names;
+  std::vector<double> chis;
+  for (size_t k : rank) {
+    names.push_back(cands[k].e->name);
+    chis.push_back(cands[k].fit.chi2);
+  }
+  names.push_back("none");
+  chis.push_back(chi2_cal0);
+  d.files.add("attribution.png", bar_chart_png(names, chis, "calibration chi^2 left by each effect (fitted)"));
+
+  // report.md
+  std::ostringstream md;
+  md << "# Sim-to-real gap diagnosis\n\n";
+  md << "Observations: " << (real.description.empty() ? "(no description)" : real.description) << "; " << n_valid
+     << " usable points (" << n_cal << " calibration, " << n_held << " withheld: " << wdesc << ")";
+  if (!unavailable.empty()) md << "; " << unavailable.size() << " not produced by the simulations";
+  md << ".\n\n## 1. Where does the gap lie?\n\nBaseline chi^2 = " << g(chi2_all0) << " over " << n_valid
+     << " points (RMS z = " << g(n_valid ? std::sqrt(chi2_all0 / n_valid) : 0) << ").\n\n";
+  md << "| observation | real | sim (baseline) | z |\n|---|---|---|---|\n";
+  for (size_t q = 0; q < std::min<size_t>(order.size(), 12); ++q) {
+    const size_t i = order[q];
+    md << "| " << real.items[i].key() << (W[i] ? " (withheld)" : "") << " | " << g(y[i]) << " +- " << g(sy[i]) << " | "
+       << g(m0[i]) << " +- " << g(e0[i]) << " | " << g(z0[i]) << " |\n";
+  }
+  md << "\nGroups whose chi^2 per point stands out (>= 4, RMS z >= 2):\n";
+  int nst = 0;
+  for (const auto& gname : {"by_observable", "by_condition", "by_region"})
+    for (const auto& gr : rep["groups"][gname])
+      if (gr["stands_out"]) {
+        md << "- " << gname << ": " << gr["group"].get<std::string>() << " (chi^2/point " << g(gr["chi2_per_point"]) << ", n "
+           << gr["n"] << ")\n";
+        ++nst;
+      }
+  if (!nst) md << "- none\n";
+  md << "\nGap map: `gap_map.png` (rows: observables, columns: conditions; red = real above sim, blue = below).\n";
+  md << "\n## 2. Which unmodelled effect causes it?\n\n| effect | strength | interval | chi^2 | BIC | weight |\n|---|---|---|---|---|---|\n";
+  for (size_t k : rank) {
+    const Cand& c = cands[k];
+    md << "| " << c.e->name << " | " << g(c.fit.strength) << (c.fit.at_edge ? " (range edge)" : "") << " | [" << g(c.fit.lo)
+       << ", " << g(c.fit.hi) << "] | " << g(c.fit.chi2) << " | " << g(c.bic_v) << " | " << g(w[k + 1]) << " |\n";
+  }
+  md << "| none (baseline) | | | " << g(chi2_cal0) << " | " << g(bics[0]) << " | " << g(w[0]) << " |\n\n";
+  md << "Best: **" << d.best_effect << "**";
+  if (best) md << " at strength " << g(best->fit.strength) << " (" << best->e->strength_doc << ")";
+  if (!conf.empty()) {
+    md << "; confounded with (signature correlation > " << g(opt.confound_correlation) << "):";
+    for (const auto& c : conf) md << " " << c.get<std::string>();
+    md << " -- the data cannot tell these apart";
+  }
+  md << ".\n\n## 3. How far does the gap shrink?\n\n";
+  if (best) {
+    md << "| data | chi^2 before | chi^2 after | RMS z before | RMS z after | shrink |\n|---|---|---|---|---|---|\n";
+    for (const char* part : {"calibration", "withheld"})
+      if (!sh[part].is_null())
+        md << "| " << part << " | " << g(sh[part]["chi2_before"]) << " | " << g(sh[part]["chi2_after"]) << " | "
+           << g(sh[part]["rms_z_before"]) << " | " << g(sh[part]["rms_z_after"]) << " | "
+           << g(100.0 * sh[part]["fraction"].get<double>()) << " % |\n";
+    md << "\n" << (sh["resimulated"] ? "Re-simulated" : "From the interpolated response") << " at the fitted strength.";
+    if (sh["over_fitting"]) md << " **Over-fitting**: the withheld gap shrinks far less than the calibration gap.";
+    md << "\n";
+  } else {
+    md << "No candidate lowers the BIC below the baseline: the gap is not explained by the candidates tried.\n";
+  }
+  d.markdown = md.str();
+  d.files.add("gap_report.json", rep.dump(2) + "\n");
+  d.files.add("report.md", d.markdown);
+  return d;
+}
+
+}  // namespace spreadlab::gap

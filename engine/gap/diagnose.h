@@ -1,0 +1,60 @@
+// The diagnosis of gap-diagnosis.md: localise (z per observation at the baseline, groups by
+// observable, condition and region, a gap map), attribute (per effect: its response from a few
+// simulated strengths, the fitted strength with a delta chi^2 = 1 interval, chi^2, BIC and
+// weight; confounded effects named), shrink (the best effect re-simulated at its fitted strength:
+// chi^2 before/after on calibration and withheld data; over-fitting flagged).
+//
+// Noise model: the baseline runs `baseline_replicates` (>= 2) seeds per condition; their spread
+// gives each observation's simulation standard deviation, used (divided by sqrt of the number of
+// replicates) as sigma_sim for every model point of that observation.
+#pragma once
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/analysis/outputs.h"
+#include "engine/gap/effects.h"
+#include "engine/gap/observations.h"
+#include "engine/gap/simulator.h"
+#include "engine/scene/scene.h"
+
+namespace spreadlab::gap {
+
+struct DiagnoseOptions {
+  std::vector<const Effect*> effects;  // empty = all
+  int replicates = 1;                  // seeds per effect grid point and per shrink point
+  int baseline_replicates = 2;         // seeds of the baseline (noise estimate), >= 2
+  int grid_points = 2;                 // strengths per effect besides the baseline's
+  std::string withhold;                // "gap_over_D=2.5,3.0" | "speed=..." | "observable=a,b"; "" = default
+  long long seed = 1;                  // first replicate seed
+  bool resimulate_shrink = true;       // false: shrink from the interpolated response only
+  double confound_correlation = 0.9;
+};
+
+// What the withheld split chose, per observation.
+std::vector<bool> withheld_mask(const Observations& o, const std::string& spec, std::string* description);
+
+struct Diagnosis {
+  nlohmann::json report;        // gap_report.json
+  std::string markdown;         // report.md
+  analysis::OutputSet files;    // gap_report.json, report.md, gap_map.png, attribution.png
+  std::string best_effect;      // "none" when no effect beats the baseline
+  double best_strength = 0;
+  std::vector<std::string> confounded_with;
+};
+
+// Validates every condition against the scene (InputError for one it cannot run), then runs.
+Diagnosis diagnose(const Observations& real, const scene::Scene& base, const DiagnoseOptions& opts, Simulator& sim);
+
+// The scene of one condition and seed.
+scene::Scene condition_scene(const scene::Scene& base, double gap_over_D, double speed, long long seed);
+// Checks the scene can run this condition (keys in range, geometry fits); InputError otherwise.
+void check_condition(const scene::Scene& base, double gap_over_D, double speed, const std::string& where);
+
+// Observations -> the simulated mean and sd at each observation from replicate runs
+// (missing values are NaN).
+void sim_stats(const Observations& o, const std::vector<RunObservables>& runs, std::vector<double>& mean,
+               std::vector<double>& sd);
+
+}  // namespace spreadlab::gap

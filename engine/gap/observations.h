@@ -1,0 +1,71 @@
+// The observations file of gap-diagnosis.md (real or simulated measurements) and the
+// extraction of observables from a run's analyses, so simulated "reality" and real data go
+// through one path.
+//
+//   { "description": "...",
+//     "observations": [ {"observable": "jam_frequency_hz", "gap_over_D": 1.5, "speed": 0.08,
+//                        "at_over_D": 1.5 (profiles only), "value": 61.0, "sigma": 4.0,
+//                        "n": 3 (optional: replicates behind value), "spread": 6.9 (optional: their sd)}, ... ] }
+#pragma once
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace spreadlab::gap {
+
+struct ObservableInfo {
+  std::string name, unit, from, region;  // region: "layer", "flow", "heap", "under_blade", ...
+  bool profile = false;                  // needs at_over_D
+};
+const std::vector<ObservableInfo>& observables();
+const ObservableInfo* find_observable(const std::string& name);
+
+struct Observation {
+  std::string observable;
+  double gap_over_D = 0, speed = 0;
+  std::optional<double> at_over_D;
+  double value = 0, sigma = 0;
+  int n = 0;            // replicates behind value (0 = not given)
+  double spread = 0;    // their standard deviation (0 = not given)
+  // "observable@gap=1.5,U=0.08[,at=1.5]": identifies the point across files.
+  std::string key() const;
+  std::string condition() const;  // "gap=1.5,U=0.08"
+};
+
+struct Observations {
+  std::string description;
+  std::vector<Observation> items;
+};
+
+// Parses and validates; InputError "NAME: observations[i] (observable): problem" for unknown
+// observables (listing the known ones), missing/non-finite value, missing, zero or negative
+// sigma, missing conditions, a profile observable without at_over_D, duplicated points.
+Observations parse_observations(const nlohmann::json& j, const std::string& name);
+Observations read_observations(const std::string& path);
+nlohmann::json to_json(const Observations& o);
+void write_observations(const std::string& path, const Observations& o);  // atomic
+
+// Observable values of one analysed run: observable -> value (profiles: at the positions
+// `profile_points` lists for them). `run_summary` is RUNDIR/summary.json, `analysis` is
+// RUNDIR/analysis/summary.json; `mass_flow` (kg/s) is read by the caller from flow.csv.
+struct RunObservables {
+  double gap_over_D = 0, speed = 0;
+  std::map<std::string, double> scalar;                         // observable -> value
+  std::map<std::string, std::map<double, double>> profile;      // observable -> at -> value
+};
+RunObservables extract_observables(const nlohmann::json& run_summary, const nlohmann::json& analysis,
+                                   double mass_flow_rate, const std::string& name);
+// Reads RUNDIR (runs `analyze` first when RUNDIR/analysis/summary.json is missing).
+RunObservables observe_run_dir(const std::string& run_dir);
+// Profile positions written by `gap observe` (before: H/D; under: l/D).
+const std::vector<double>& profile_points(const std::string& observable);
+
+// Mean and spread over replicate runs, grouped by condition (gap, speed): one observation per
+// observable (and profile point) and condition; sigma = sd / sqrt(n), floored at
+// rel_floor |mean| and at the observable's absolute floor (counts: one event per window).
+Observations combine_runs(const std::vector<RunObservables>& runs, double rel_floor = 0.02);
+
+}  // namespace spreadlab::gap

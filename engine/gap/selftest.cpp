@@ -1,0 +1,139 @@
+#include "engine/gap/selftest.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <random>
+#include <sstream>
+
+#include "engine/scene/powder.h"
+
+namespace spreadlab::gap {
+
+namespace {
+double gauss(std::mt19937_64& g) {
+  const double u1 = std::max(powder::uniform01(g), 1e-300), u2 = powder::uniform01(g);
+  return std::sqrt(-2 * std::log(u1)) * std::cos(2 * std::numbers::pi * u2);
+}
+double median(std::vector<double> v) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+}  // namespace
+
+Observations synthetic_observations(const std::vector<RunObservables>& runs, double noise_rel, unsigned long long seed) {
+  Observations o = combine_runs(runs);
+  std::mt19937_64 g(seed);
+  for (auto& ob : o.items) {
+    // the measurement's own uncertainty: noise_rel of the value, at least the counting floor
+    // combine_runs used (which is part of ob.sigma already)
+    const double meas = std::max(noise_rel * std::abs(ob.value), 0.5 * ob.sigma);
+    ob.value += meas * gauss(g);
+    ob.sigma = std::sqrt(ob.sigma * ob.sigma + meas * meas);
+  }
+  o.description = "synthetic (gap selftest)";
+  return o;
+}
+
+SelftestResult selftest(const scene::Scene& base, const SelftestOptions& opt, Simulator& sim, const std::string& trial_dir) {
+  const auto t_start = std::chrono::steady_clock::now();
+  std::vector<const Effect*> cands = opt.diagnose.effects;
+  if (cands.empty())
+    for (const auto& e : effects()) cands.push_back(&e);
+  std::vector<const Effect*> hidden = opt.hidden.empty() ? cands : opt.hidden;
+  std::mt19937_64 rng(opt.seed);
+  nlohmann::json trials = nlohmann::json::array();
+  nlohmann::json confusion = nlohmann::json::object();
+  int named = 0;
+  std::vector<double> shrinks, rel_errors;
+  std::ostringstream md;
+  md << "| trial | hidden | strength | named | fitted | interval | confounded | withheld shrink |\n"
+        "|---|---|---|---|---|---|---|---|\n";
+  for (int t = 0; t < opt.trials; ++t) {
+    const Effect* e = hidden[static_cast<size_t>(powder::uniform01(rng) * hidden.size()) % hidden.size()];
+    const double b = e->baseline ? e->baseline(base) : e->off;
+    double s = 0;
+    const double f = opt.min_fraction + (1 - opt.min_fraction) * powder::uniform01(rng);
+    if (e->discrete) {
+      s = b < 0.5 ? e->hi : e->lo;
+    } else {
+      // towards the far end of the range (the side with more room)
+      const bool up = e->log_scale ? std::log(e->hi / b) >= std::log(b / e->lo) : (e->hi - b) >= (b - e->lo);
+      const double end = up ? e->hi : e->lo;
+      s = e->log_scale ? b * std::pow(end / b, f) : b + f * (end - b);
+    }
+    // hidden truth: seeds far from the diagnosis's
+    std::vector<scene::Scene> truth;
+    const scene::Scene hs = with_effect(base, *e, s);
+    for (double gp : opt.gaps)
+      for (int r = 0; r < opt.truth_replicates; ++r)
+        truth.push_back(condition_scene(hs, gp, opt.speed, 100000 + 1000 * t + r));
+    char what[128];
+    std::snprintf(what, sizeof what, "trial %d/%d: hidden truth", t + 1, opt.trials);
+    const auto runs = sim.run(truth, what);
+    const Observations real = synthetic_observations(runs, opt.noise_rel, opt.seed * 7919 + t);
+    DiagnoseOptions d = opt.diagnose;
+    d.effects = cands;
+    if (opt.gaps.size() >= 2) {
+      char w[64];
+      std::snprintf(w, sizeof w, "gap_over_D=%g", opt.gaps.back());
+      d.withhold = w;
+    } else {
+      d.withhold = "";
+    }
+    const Diagnosis dg = diagnose(real, base, d, sim);
+    if (!trial_dir.empty()) dg.files.write(trial_dir + "/trial" + std::to_string(t + 1));
+    const bool ok = dg.best_effect == e->name ||
+                    std::find(dg.confounded_with.begin(), dg.confounded_with.end(), e->name) != dg.confounded_with.end();
+    named += ok;
+    if (!confusion.contains(e->name)) confusion[e->name] = nlohmann::json::object();
+    confusion[e->name][dg.best_effect] = confusion[e->name].value(dg.best_effect, 0) + 1;
+    double shrink = std::nan("");
+    const auto& sh = dg.report["shrink"];
+    if (sh.contains("withheld") && sh["withheld"].is_object()) shrink = sh["withheld"]["fraction"];
+    if (std::isfinite(shrink)) shrinks.push_back(shrink);
+    nlohmann::json tr = {{"hidden_effect", e->name}, {"hidden_strength", s}, {"best_effect", dg.best_effect},
+                         {"named_correctly", ok}, {"confounded_with", dg.confounded_with}};
+    if (dg.best_effect == e->name) {
+      tr["strength"] = dg.best_strength;
+      tr["strength_ci"] = dg.report["best_strength_ci"];
+      const double err = e->log_scale ? std::log(dg.best_strength / s) : (dg.best_strength - s) / (e->hi - e->lo);
+      tr["strength_error"] = err;
+      tr["strength_error_kind"] = e->log_scale ? "log(fitted/true)" : "(fitted-true)/range";
+      rel_errors.push_back(std::abs(err));
+    }
+    tr["withheld_shrink"] = std::isfinite(shrink) ? nlohmann::json(shrink) : nlohmann::json(nullptr);
+    tr["calibration_shrink"] = sh.contains("calibration") ? sh["calibration"]["fraction"] : nlohmann::json(nullptr);
+    trials.push_back(tr);
+    char line[512];
+    std::snprintf(line, sizeof line, "| %d | %s | %.4g | %s%s | %.4g | %s | %s | %s |\n", t + 1, e->name.c_str(), s,
+                  dg.best_effect.c_str(), ok ? " (yes)" : " (no)", dg.best_strength,
+                  dg.report.contains("best_strength_ci") ? dg.report["best_strength_ci"].dump().c_str() : "-",
+                  nlohmann::json(dg.confounded_with).dump().c_str(),
+                  std::isfinite(shrink) ? (std::to_string(static_cast<int>(std::round(100 * shrink))) + " %").c_str() : "-");
+    md << line;
+    std::fprintf(stderr, "gap selftest: trial %d/%d: hidden %s=%.4g -> %s (%s)\n", t + 1, opt.trials, e->name.c_str(), s,
+                 dg.best_effect.c_str(), ok ? "named" : "missed");
+  }
+  SelftestResult r;
+  r.json["trials"] = trials;
+  r.json["confusion"] = confusion;
+  r.json["named"] = named;
+  r.json["n_trials"] = opt.trials;
+  r.json["median_withheld_shrink"] = shrinks.empty() ? nlohmann::json(nullptr) : nlohmann::json(median(shrinks));
+  r.json["median_abs_strength_error"] = rel_errors.empty() ? nlohmann::json(nullptr) : nlohmann::json(median(rel_errors));
+  r.json["simulations_run"] = sim.runs_done();
+  r.json["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  std::ostringstream head;
+  head << "# gap selftest\n\nNamed " << named << " of " << opt.trials << "; median withheld shrink "
+       << (shrinks.empty() ? std::string("-") : std::to_string(median(shrinks))) << "; " << sim.runs_done()
+       << " simulations run.\n\n";
+  r.markdown = head.str() + md.str();
+  return r;
+}
+
+}  // namespace spreadlab::gap

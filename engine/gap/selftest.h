@@ -1,0 +1,42 @@
+// The blind self-test of gap-diagnosis.md: per trial a hidden effect and strength are drawn at
+// random (seeded), synthetic "real" data are made by simulating the baseline scene with that
+// effect (seeds the diagnosis never uses) plus Gaussian measurement noise, and the diagnosis
+// runs without being told. Scored: confusion matrix, strength recovery, withheld shrink.
+// The response simulations of the candidate grid are the same in every trial (the simulator's
+// cache serves them), so only the hidden-truth runs are new per trial.
+#pragma once
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/gap/diagnose.h"
+
+namespace spreadlab::gap {
+
+struct SelftestOptions {
+  int trials = 2;
+  unsigned long long seed = 1;
+  std::vector<double> gaps{1.5, 2.5};   // conditions of the synthetic data (the last is withheld)
+  double speed = 0.08;
+  int truth_replicates = 2;             // seeds of each hidden-truth simulation
+  double noise_rel = 0.03;              // measurement noise: relative sd ...
+  DiagnoseOptions diagnose;             // effects, replicates, grid (withhold is set per trial)
+  std::vector<const Effect*> hidden;    // effects that may be hidden (empty = the candidates)
+  // The hidden strength is drawn between the off value and the range end, at least this far
+  // from off (as a fraction of the way), so that the effect is there to be found.
+  double min_fraction = 0.5;
+};
+
+struct SelftestResult {
+  nlohmann::json json;  // selftest.json
+  std::string markdown;
+};
+
+// Observations from simulated runs plus measurement noise (sigma = sqrt(se^2 + noise^2)).
+Observations synthetic_observations(const std::vector<RunObservables>& runs, double noise_rel, unsigned long long seed);
+
+SelftestResult selftest(const scene::Scene& base, const SelftestOptions& opts, Simulator& sim,
+                        const std::string& trial_dir = "");
+
+}  // namespace spreadlab::gap

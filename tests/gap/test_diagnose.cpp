@@ -1,0 +1,188 @@
+// End to end diagnose and selftest with an injected analytic simulator (the engine is not
+// run): the observables are known functions of the cohesion multiplier, the rolling friction
+// and the gap, plus seeded noise.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+#include "engine/gap/diagnose.h"
+#include "engine/gap/selftest.h"
+#include "engine/util/errors.h"
+
+using namespace spreadlab;
+
+namespace {
+
+scene::Scene base() {
+  scene::Scene s = scene::Scene::load(std::string(SPREADLAB_SOURCE_DIR) + "/assets/scenes/ci.toml");
+  gap::apply_fidelity(s, "fast");
+  return s;
+}
+
+// Observables as functions of (log cohesion c, rolling r, gap g). `identical`: rolling has the
+// same signature as cohesion (r = 0.1 acts like log c = 1).
+class Mock : public gap::Simulator {
+ public:
+  explicit Mock(bool identical = false, double noise = 0.01) : identical_(identical), noise_(noise) {}
+  std::vector<gap::RunObservables> run(const std::vector<scene::Scene>& scenes, const std::string&) override {
+    std::vector<gap::RunObservables> out;
+    for (const auto& s : scenes) {
+      ++runs_;
+      const double lc = std::log(s.num("material.cohesion_multiplier"));
+      const double r = s.num("material.rolling_friction");
+      const double g = s.num("blade.gap_over_D");
+      std::mt19937_64 rng(static_cast<unsigned long long>(s.integer("run.seed")) * 977 + static_cast<unsigned long long>(g * 100));
+      std::normal_distribution<double> nd(0, 1);
+      auto n = [&](double scale) { return 1.0 + noise_ * nd(rng) * scale; };
+      const double x = identical_ ? lc + 10 * r : lc;
+      const double y = identical_ ? 0 : r;
+      gap::RunObservables o;
+      o.gap_over_D = g;
+      o.speed = s.num("blade.speed");
+      o.scalar["jam_frequency_hz"] = (100 + 60 * x * 3 / g + 50 * y) * n(1);
+      o.scalar["deposited_volume_per_area"] = 1e-5 * (g - 0.8) * (1 - 0.08 * x - 0.5 * y) * n(1);
+      o.scalar["coverage"] = (0.95 - 0.03 * x / g + 0.2 * y) * n(0.3);
+      o.scalar["mean_patch_length_over_D"] = (2 + 0.6 * x + 1 * y * y * 100) * n(1);
+      o.scalar["mass_flow_rate"] = 1e-6 * (1 - 0.1 * x + 2 * y) * n(1);
+      o.scalar["layer_solid_fraction"] = (0.4 - 0.02 * x - 0.3 * y) * n(0.5);
+      out.push_back(o);
+    }
+    return out;
+  }
+  int runs_done() const override { return runs_; }
+
+ private:
+  bool identical_;
+  double noise_;
+  int runs_ = 0;
+};
+
+gap::Observations truth(Mock& m, const scene::Scene& s, const std::vector<double>& gaps) {
+  std::vector<scene::Scene> sc;
+  for (double g : gaps)
+    for (int r = 0; r < 3; ++r) sc.push_back(gap::condition_scene(s, g, 0.08, 5000 + r));
+  return gap::synthetic_observations(m.run(sc, "truth"), 0.02, 3);
+}
+
+std::vector<const gap::Effect*> two() { return gap::parse_effect_list("cohesion,rolling_resistance"); }
+
+}  // namespace
+
+TEST(Diagnose, TwoEffectsOneConditionBlamesCohesionRecoversItsStrengthAndShrinksTheGap) {
+  Mock sim;
+  const scene::Scene s = base();
+  const auto real = truth(sim, gap::with_effect(s, *gap::find_effect("cohesion"), 4.0), {2.0});
+  gap::DiagnoseOptions o;
+  o.effects = two();
+  o.grid_points = 4;
+  o.baseline_replicates = 3;
+  const gap::Diagnosis d = gap::diagnose(real, s, o, sim);
+  EXPECT_EQ(d.best_effect, "cohesion");
+  const auto& ci = d.report["best_strength_ci"];
+  EXPECT_NEAR(d.best_strength, 4.0, 0.6);
+  EXPECT_LT(ci[0].get<double>(), ci[1].get<double>());
+  EXPECT_TRUE(d.confounded_with.empty());
+  const auto& sh = d.report["shrink"];
+  EXPECT_GT(sh["calibration"]["fraction"].get<double>(), 0.8);
+  ASSERT_TRUE(sh["withheld"].is_object());  // one condition: every other observable is withheld
+  EXPECT_GT(sh["withheld"]["fraction"].get<double>(), 0.7);
+  EXPECT_FALSE(sh["over_fitting"].get<bool>());
+  EXPECT_GT(d.report["chi2_baseline"].get<double>(), 50.0);
+  EXPECT_EQ(d.report["attribution"][0]["effect"], "cohesion");
+  EXPECT_GT(d.report["attribution"][0]["weight"].get<double>(), 0.9);
+  // localisation: ranked by |z|
+  const auto& loc = d.report["localization"];
+  for (size_t i = 1; i < loc.size(); ++i)
+    EXPECT_GE(std::abs(loc[i - 1]["z"].get<double>()), std::abs(loc[i]["z"].get<double>()));
+  // outputs
+  std::vector<std::string> names;
+  for (const auto& f : d.files.files) names.push_back(f.name);
+  for (const char* want : {"gap_report.json", "report.md", "gap_map.png", "attribution.png"})
+    EXPECT_NE(std::find(names.begin(), names.end(), want), names.end()) << want;
+  EXPECT_NE(d.markdown.find("Where does the gap lie"), std::string::npos);
+}
+
+TEST(Diagnose, NoHiddenEffectMeansNoneBeatsTheBaseline) {
+  Mock sim;
+  const scene::Scene s = base();
+  const auto real = truth(sim, s, {2.0});
+  gap::DiagnoseOptions o;
+  o.effects = two();
+  const gap::Diagnosis d = gap::diagnose(real, s, o, sim);
+  EXPECT_EQ(d.best_effect, "none");
+}
+
+TEST(Diagnose, IdenticalSignaturesAreReportedAsConfounded) {
+  Mock sim(true);
+  const scene::Scene s = base();
+  const auto real = truth(sim, gap::with_effect(s, *gap::find_effect("rolling_resistance"), 0.15), {2.0});
+  gap::DiagnoseOptions o;
+  o.effects = two();
+  o.grid_points = 4;
+  const gap::Diagnosis d = gap::diagnose(real, s, o, sim);
+  ASSERT_NE(d.best_effect, "none");
+  ASSERT_EQ(d.confounded_with.size(), 1u);
+  const std::string other = d.best_effect == "cohesion" ? "rolling_resistance" : "cohesion";
+  EXPECT_EQ(d.confounded_with[0], other);
+}
+
+TEST(Diagnose, WithheldConditionsAreEvaluatedAndOverFittingIsFlagged) {
+  Mock sim;
+  const scene::Scene s = base();
+  // the truth differs from every candidate only at the withheld gap: cohesion fits gap 1.5, the
+  // gap-2.5 data come from another model (here: rolling), so the fit does not carry over
+  auto real = truth(sim, gap::with_effect(s, *gap::find_effect("cohesion"), 4.0), {1.5});
+  const auto other = truth(sim, gap::with_effect(s, *gap::find_effect("rolling_resistance"), 0.3), {2.5});
+  real.items.insert(real.items.end(), other.items.begin(), other.items.end());
+  gap::DiagnoseOptions o;
+  o.effects = gap::parse_effect_list("cohesion");
+  o.withhold = "gap_over_D=2.5";
+  const gap::Diagnosis d = gap::diagnose(real, s, o, sim);
+  EXPECT_EQ(d.best_effect, "cohesion");
+  EXPECT_GT(d.report["n_withheld"].get<int>(), 0);
+  EXPECT_TRUE(d.report["shrink"]["over_fitting"].get<bool>());
+}
+
+TEST(Diagnose, BadWithholdAndConditionsTheSceneCannotRunAreInputErrors) {
+  Mock sim;
+  const scene::Scene s = base();
+  auto real = truth(sim, s, {2.0});
+  gap::DiagnoseOptions o;
+  o.effects = two();
+  o.withhold = "gap_over_D=9";
+  EXPECT_THROW(gap::diagnose(real, s, o, sim), InputError);
+  o.withhold = "colour=red";
+  EXPECT_THROW(gap::diagnose(real, s, o, sim), InputError);
+  o.withhold = "";
+  real.items[0].gap_over_D = 80;  // beyond blade.gap_over_D's range
+  try {
+    gap::diagnose(real, s, o, sim);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot run"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Selftest, BlindTrialsWithAnAnalyticSimulatorNameTheHiddenEffectAndReuseTheResponses) {
+  Mock sim;
+  gap::SelftestOptions o;
+  o.trials = 4;
+  o.seed = 11;
+  o.diagnose.effects = two();
+  o.diagnose.grid_points = 3;
+  const auto r = gap::selftest(base(), o, sim);
+  EXPECT_EQ(r.json["trials"].size(), 4u);
+  EXPECT_GE(r.json["named"].get<int>(), 3);
+  int total = 0;
+  for (auto it = r.json["confusion"].begin(); it != r.json["confusion"].end(); ++it)
+    for (auto jt = it.value().begin(); jt != it.value().end(); ++jt) total += jt.value().get<int>();
+  EXPECT_EQ(total, 4);
+  EXPECT_GT(r.json["median_withheld_shrink"].get<double>(), 0.5);
+  for (const auto& t : r.json["trials"]) {
+    EXPECT_TRUE(t.contains("hidden_effect"));
+    EXPECT_TRUE(t.contains("hidden_strength"));
+    EXPECT_TRUE(t.contains("withheld_shrink"));
+  }
+}

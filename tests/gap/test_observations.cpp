@@ -1,0 +1,110 @@
+// The observations file: validation errors name the file and the entry (exit 2 at the CLI),
+// unknown observables list the known ones; round trip; means and spreads over replicates.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "engine/gap/observations.h"
+#include "engine/util/atomic_file.h"
+#include "engine/util/errors.h"
+
+using namespace spreadlab;
+using nlohmann::json;
+
+namespace {
+std::string error_of(const json& j) {
+  try {
+    gap::parse_observations(j, "obs.json");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+json one(json e) {
+  json good = {{"observable", "coverage"}, {"gap_over_D", 1.5}, {"speed", 0.08}, {"value", 0.9}, {"sigma", 0.01}};
+  return {{"observations", {good, e}}};
+}
+}  // namespace
+
+TEST(Observations, UnknownObservableIsAnErrorNamingFileEntryAndTheKnownNames) {
+  const std::string m = error_of(one({{"observable", "jam_rate"}, {"gap_over_D", 1.5}, {"speed", 0.08}, {"value", 1}, {"sigma", 1}}));
+  EXPECT_NE(m.find("obs.json"), std::string::npos) << m;
+  EXPECT_NE(m.find("observations[1]"), std::string::npos) << m;
+  EXPECT_NE(m.find("jam_rate"), std::string::npos) << m;
+  EXPECT_NE(m.find("jam_frequency_hz"), std::string::npos) << m;  // the known list
+  EXPECT_NE(m.find("deposited_volume_per_area"), std::string::npos) << m;
+}
+
+TEST(Observations, MissingZeroOrNegativeSigmaAndMissingConditionsAreErrors) {
+  json e = {{"observable", "jam_frequency_hz"}, {"gap_over_D", 1.5}, {"speed", 0.08}, {"value", 60.0}};
+  EXPECT_NE(error_of(one(e)).find("missing \"sigma\""), std::string::npos);
+  e["sigma"] = -1.0;
+  EXPECT_NE(error_of(one(e)).find("negative"), std::string::npos);
+  e["sigma"] = 0.0;
+  EXPECT_NE(error_of(one(e)).find("sigma"), std::string::npos);
+  e["sigma"] = "big";
+  EXPECT_NE(error_of(one(e)).find("not a finite number"), std::string::npos);
+  e["sigma"] = 4.0;
+  e.erase("gap_over_D");
+  EXPECT_NE(error_of(one(e)).find("gap_over_D"), std::string::npos);
+  json p = {{"observable", "ux_before_blade"}, {"gap_over_D", 1.5}, {"speed", 0.08}, {"value", 0.5}, {"sigma", 0.05}};
+  EXPECT_NE(error_of(one(p)).find("at_over_D"), std::string::npos);
+  EXPECT_NE(error_of(json{{"observations", json::array()}}).find("empty"), std::string::npos);
+  EXPECT_NE(error_of(json::array()).find("obs.json"), std::string::npos);
+  // duplicates of a point
+  json d = {{"observable", "coverage"}, {"gap_over_D", 1.5}, {"speed", 0.08}, {"value", 0.8}, {"sigma", 0.01}};
+  EXPECT_NE(error_of(one(d)).find("duplicate"), std::string::npos);
+}
+
+TEST(Observations, WriteThenReadGivesTheSamePointsAndBadJsonNamesTheFile) {
+  const std::string dir = ::testing::TempDir() + "/gap_obs";
+  std::filesystem::create_directories(dir);
+  gap::Observations o;
+  o.description = "rig A";
+  gap::Observation a;
+  a.observable = "ux_before_blade";
+  a.gap_over_D = 2.0;
+  a.speed = 0.08;
+  a.at_over_D = 1.5;
+  a.value = 0.55;
+  a.sigma = 0.05;
+  o.items.push_back(a);
+  gap::write_observations(dir + "/o.json", o);
+  const auto b = gap::read_observations(dir + "/o.json");
+  ASSERT_EQ(b.items.size(), 1u);
+  EXPECT_EQ(b.items[0].key(), a.key());
+  EXPECT_EQ(b.description, "rig A");
+  write_file_atomic(dir + "/bad.json", "{ nope");
+  try {
+    gap::read_observations(dir + "/bad.json");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.json"), std::string::npos);
+  }
+  EXPECT_THROW(gap::read_observations(dir + "/missing.json"), InputError);
+}
+
+TEST(Observations, CombineRunsGivesMeanAndStandardErrorPerConditionAndObservable) {
+  std::vector<gap::RunObservables> runs(4);
+  const double vals[4] = {100, 110, 90, 300};
+  for (int k = 0; k < 4; ++k) {
+    runs[k].gap_over_D = k < 3 ? 1.5 : 2.5;
+    runs[k].speed = 0.08;
+    runs[k].scalar["jam_frequency_hz"] = vals[k];
+    runs[k].profile["ux_under_blade"][1.0] = 0.1 * k;
+  }
+  const auto o = gap::combine_runs(runs);
+  bool found = false;
+  for (const auto& ob : o.items)
+    if (ob.observable == "jam_frequency_hz" && ob.gap_over_D == 1.5) {
+      found = true;
+      EXPECT_DOUBLE_EQ(ob.value, 100.0);
+      EXPECT_EQ(ob.n, 3);
+      EXPECT_NEAR(ob.spread, 10.0, 1e-12);
+      EXPECT_NEAR(ob.sigma, 10.0 / std::sqrt(3.0), 1e-9);
+    }
+  EXPECT_TRUE(found);
+  EXPECT_EQ(o.items.size(), 4u);  // 2 observables x 2 conditions
+  // the combined file is valid input
+  EXPECT_NO_THROW(gap::parse_observations(gap::to_json(o), "combined"));
+}

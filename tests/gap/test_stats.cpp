@@ -1,0 +1,107 @@
+// The statistics on synthetic responses with known answers: z, the strength fit (linear and
+// quadratic responses with noise; the delta chi^2 = 1 interval covers the truth), BIC weights,
+// signature correlation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "engine/gap/stats.h"
+
+using namespace spreadlab::gap;
+
+namespace {
+// A response over n observations: m_i(s) = a_i + b_i s + c_i s^2, sampled at the grid; real data
+// at s_true with noise sigma.
+struct Synthetic {
+  Response r;
+  std::vector<double> y, sigma;
+  std::vector<bool> use;
+};
+Synthetic make(double s_true, bool quadratic, unsigned seed, int n = 12) {
+  std::mt19937_64 g(seed);
+  std::normal_distribution<double> nd(0, 1);
+  Synthetic S;
+  std::vector<double> a(n), b(n), c(n);
+  for (int i = 0; i < n; ++i) {
+    a[i] = 10 + i;
+    b[i] = (i % 3 - 1) * 20.0 + 5;
+    c[i] = quadratic ? 30.0 * ((i % 2) ? 1 : -1) : 0.0;
+  }
+  for (int k = 0; k <= 16; ++k) {
+    const double s = 0.3 * k / 16.0;
+    std::vector<double> m(n), e(n, 0.05);
+    for (int i = 0; i < n; ++i) m[i] = a[i] + b[i] * s + c[i] * s * s;
+    S.r.strengths.push_back(s);
+    S.r.mean.push_back(m);
+    S.r.err.push_back(e);
+  }
+  for (int i = 0; i < n; ++i) {
+    const double sig = 0.2;
+    S.y.push_back(a[i] + b[i] * s_true + c[i] * s_true * s_true + sig * nd(g));
+    S.sigma.push_back(sig);
+    S.use.push_back(true);
+  }
+  return S;
+}
+}  // namespace
+
+TEST(Stats, ZScoreCombinesBothUncertainties) {
+  EXPECT_DOUBLE_EQ(z_score(10, 3, 2, 4), 8.0 / 5.0);
+  EXPECT_DOUBLE_EQ(z_score(1, 0, 1, 0), 0.0);
+}
+
+class StrengthFit : public ::testing::TestWithParam<bool> {};  // quadratic?
+
+TEST_P(StrengthFit, RecoversAKnownStrengthFromANoisyResponseAndTheIntervalCoversIt) {
+  int covered = 0, trials = 40;
+  for (int t = 0; t < trials; ++t) {
+    const double truth = 0.04 + 0.22 * t / trials;
+    const Synthetic S = make(truth, GetParam(), 100 + t);
+    const Fit f = fit_strength(S.r, S.y, S.sigma, S.use);
+    EXPECT_NEAR(f.strength, truth, 0.01) << t;
+    EXPECT_LE(f.lo, f.strength);
+    EXPECT_GE(f.hi, f.strength);
+    covered += f.lo <= truth && truth <= f.hi;
+    EXPECT_LT(f.chi2, 40.0);  // ~ chi^2 with 11 degrees of freedom
+  }
+  // delta chi^2 = 1 is a 68 % interval
+  EXPECT_GE(covered, 0.45 * trials);
+  EXPECT_LE(covered, 0.9 * trials);
+}
+INSTANTIATE_TEST_SUITE_P(LinearAndQuadratic, StrengthFit, ::testing::Bool());
+
+TEST(Stats, FitAtTheRangeEdgeIsFlaggedAndLogScaleInterpolates) {
+  Synthetic S = make(0.3, false, 7);
+  for (double& v : S.y) v += 50;  // beyond anything the response reaches
+  const Fit f = fit_strength(S.r, S.y, S.sigma, S.use);
+  EXPECT_TRUE(f.at_edge);
+  Response r;
+  r.log_scale = true;
+  r.strengths = {1, 4};
+  r.mean = {{0.0}, {2.0}};
+  r.err = {{0.0}, {0.0}};
+  std::vector<double> m, e;
+  r.at(2.0, m, e);
+  EXPECT_NEAR(m[0], 1.0, 1e-12);  // halfway in log
+}
+
+TEST(Stats, BicRanksTheTrueModelFirstAndWeightsSumToOne) {
+  // chi^2 of the baseline (0 parameters), a good effect and a poor one (1 parameter each)
+  const int n = 20;
+  const std::vector<double> b{bic(300, 0, n), bic(18, 1, n), bic(120, 1, n)};
+  const auto w = bic_weights(b);
+  EXPECT_NEAR(w[0] + w[1] + w[2], 1.0, 1e-12);
+  EXPECT_GT(w[1], 0.99);
+  // a parameter that buys less than ln n in chi^2 loses to the simpler model
+  EXPECT_LT(bic(20 - 0.5 * std::log(n), 1, n), bic(20, 0, n) + std::log(n));
+  EXPECT_GT(bic(20 - 0.5 * std::log(n), 1, n), bic(20, 0, n));
+}
+
+TEST(Stats, CorrelationOfIdenticalSignaturesIsOne) {
+  const std::vector<double> a{1, -2, 3, 0.5}, b{2, -4, 6, 1}, c{-1, 2, 0, 4};
+  EXPECT_NEAR(cosine_similarity(a, b), 1.0, 1e-12);
+  EXPECT_NEAR(correlation(a, b), 1.0, 1e-12);
+  EXPECT_LT(cosine_similarity(a, c), 0.5);
+  EXPECT_EQ(cosine_similarity(a, {0, 0, 0, 0}), 0.0);
+}
