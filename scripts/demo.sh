@@ -9,8 +9,6 @@ bash scripts/build.sh
 out=${1:-runs/demo}
 ./build/bin/spreadlab run assets/scenes/demo.toml --out "$out"
 ./build/bin/spreadlab analyze "$out"
-if ./build/bin/spreadlab render --help >/dev/null 2>&1; then
-  ./build/bin/spreadlab render "$out" --out "$out/render" --movie
-fi
+./build/bin/spreadlab render "$out" --out "$out/render" --frames --movie --chains
 echo
 echo "done: run directory $out, analysis in $out/analysis, frames and movie in $out/render"
