@@ -4,6 +4,7 @@
 // run the same code and give the same bits. Also declares every registry kernel (laws.def).
 #pragma once
 #include <cmath>
+#include <numbers>
 
 #include "engine/contact/jkr.h"
 #include "engine/contact/law.h"
@@ -57,7 +58,8 @@ inline Normal jkr_normal_inline(const PairParams& p, const Geom& g, History& h) 
   h.aux = static_cast<float>(s);
   out.a = s * s;
   out.sn = 2.0 * p.Estar * out.a;
-  out.fn = jkr::force(out.a, g.Rstar, p.gamma, p.Estar);
+  const double k = p.jkr_k > 0 ? p.jkr_k : 4.0 * std::sqrt(std::numbers::pi * p.gamma * p.Estar);
+  out.fn = 4.0 * p.Estar * out.a * out.a * out.a / (3.0 * g.Rstar) - k * out.a * s;  // jkr::force
   out.fn_friction = std::abs(out.fn + 2.0 * jkr::pull_off_force(g.Rstar, p.gamma));
   return out;
 }

@@ -28,6 +28,7 @@ struct PairParams {
   double contact_angle = 0.0;     // rad, liquid contact angle
   // Derived once by Model::finalize (0 = not derived; kernels then compute them):
   double jkr_c = 0;    // m^1/2, sqrt(4 pi gamma / E*): d = a^2/R* - jkr_c sqrt(a)
+  double jkr_k = 0;    // N/m^1.5, 4 sqrt(pi gamma E*): F = 4 E* a^3/(3 R*) - jkr_k a^1.5
 };
 
 // Geometry and kinematics of one contact, filled by the force stage.

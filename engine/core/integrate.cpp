@@ -10,6 +10,7 @@ namespace spreadlab {
 namespace {
 
 inline Vec3 omega_of(const Quat& q, const Vec3& L, const Vec3& I) {
+  if (I.x == I.y && I.y == I.z) return (1.0 / I.x) * L;  // isotropic: no rotation needed
   const Vec3 lb = rotate_inv(q, L);
   return rotate(q, Vec3{lb.x / I.x, lb.y / I.y, lb.z / I.z});
 }

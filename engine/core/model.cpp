@@ -24,7 +24,10 @@ contact::PairParams make_pair_params(const Material& a, const Material& b) {
   p.mu = 0.5 * (a.friction + b.friction);
   p.gamma = std::sqrt(a.gamma * b.gamma);
   p.mu_r = 0.5 * (a.rolling_friction + b.rolling_friction);
-  if (p.gamma > 0) p.jkr_c = contact::jkr::c_coeff(p.gamma, p.Estar);
+  if (p.gamma > 0) {
+    p.jkr_c = contact::jkr::c_coeff(p.gamma, p.Estar);
+    p.jkr_k = 4.0 * std::sqrt(std::numbers::pi * p.gamma * p.Estar);
+  }
   return p;
 }
 
