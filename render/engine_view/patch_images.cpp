@@ -96,7 +96,8 @@ PatchImages write_patch_images(const std::string& run_dir, const std::string& ou
   ViewOptions vo;
   vo.chains = false;
   vo.extra_overlay.push_back("empty bins (Eq. 5) in red");
-  const SceneView v = scene_view_from_snapshot(last, vo);
+  SceneView v = scene_view_from_snapshot(last, vo);
+  v.boxes.erase(v.boxes.begin());  // no blade: it would hide the layer end from above
   const Camera cam = camera_preset(CameraPreset::Top, v, renderer.aspect());
   RenderOptions ro = ropt;
   ro.show_chains = false;

@@ -114,14 +114,16 @@ Image draw(const SceneView& v, const Camera& cam, const RenderOptions& opt = {})
 scene::Scene tiny_scene() {
   scene::Scene sc = scene::Scene::load(std::string(SPREADLAB_SOURCE_DIR) + "/assets/scenes/ci.toml");
   sc.set("powder.clumps=60");
-  sc.set("run.layer_length_over_D=4");
-  sc.set("run.analysis_length_over_D=2");
   sc.set("bed.heap_length_over_D=6");
   sc.set("domain.length_over_D=24");
   sc.set("run.threads=2");
   sc.set("bed.settle_max_time=0.01");  // a loosely settled bed is enough to draw
   sc.set("bed.settle_relax_time=1e-4");
   sc.set("bed.settle_ke_per_clump=1e-14");
+  sc.set("blade.lift_speed=1.0");  // m/s: lifted to the gap in 0.1 t0
+  sc.set("blade.thickness_over_D=2");
+  sc.set("run.layer_length_over_D=3");
+  sc.set("run.analysis_length_over_D=3");
   sc.set("bed.cache_dir=" + (fs::temp_directory_path() / "spreadlab_test_render_engine_beds").string());
   return sc;
 }
@@ -286,7 +288,17 @@ TEST(TinyRun, RenderSceneWritesFramesMovieRunAndPatchMapsThenReplays) {
   job.frame_interval_over_t0 = 1.0;
   job.view.chains = true;
   job.camera = CameraPreset::FollowBlade;
+  job.jams = true;
   const RenderResult r = render_scene(tiny_scene(), job);
+  // --jams: the sparse flow of 60 clumps jams; every clip is in the index and plays.
+  const nlohmann::json idx = read_json(r.jam_index);
+  EXPECT_EQ(idx["clips"].size(), r.clips.size());
+  EXPECT_GE(r.clips.size(), 1u) << "the tiny scene jams";
+  for (const auto& c : r.clips) EXPECT_TRUE(fs::exists(dir + "/jams/" + c.file)) << c.file;
+  if (!r.clips.empty()) {
+    EXPECT_EQ(probe(dir + "/jams/" + r.clips[0].file),
+              "h264," + std::to_string(W) + "," + std::to_string(H) + "," + std::to_string(r.clips[0].frames));
+  }
   ASSERT_GE(r.frames, 5);
   int pngs = 0;
   for (const auto& e : fs::directory_iterator(dir + "/frames")) pngs += e.path().extension() == ".png";
@@ -368,9 +380,13 @@ TEST(JamClips, SyntheticFlowWithAKnownZeroRunGivesOneClipAndAnIndexEntry) {
   ASSERT_EQ(clipper.detector().finished().size(), 2u);
   // Frames: chains on, the jam marker exactly while the jam lasts.
   ASSERT_EQ(seen.size(), 41u);
+  // (Online detection sees the end of a jam one analysis window late: the marker may stay on
+  // for the frames up to two windows after it.)
   for (const auto& [t, vo] : seen) {
     EXPECT_TRUE(vo.chains);
-    EXPECT_EQ(vo.jam_active, t >= c.t_start - 1e-12 && t < c.t_end - 1e-12) << t / t0;
+    const double eps = 1e-9 * t0;
+    if (t >= c.t_end - eps && t < c.t_end + 0.02 * t0) continue;
+    EXPECT_EQ(vo.jam_active, t >= c.t_start - eps && t < c.t_end - eps) << t / t0;
   }
   // The clip and its index entry.
   EXPECT_EQ(probe(dir + "/jam_000.mp4"), "h264," + std::to_string(W) + "," + std::to_string(H) + ",41");
