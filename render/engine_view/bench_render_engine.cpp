@@ -1,6 +1,7 @@
 // bench_render_engine [--spheres N] [--frames F] [--width W --height H] [--chains 0|1]
 // The whole headless path per frame: Snapshot -> SceneView -> draw -> read back (GL order, as
 // for the movie pipe), on a synthetic snapshot (synthetic_snapshot.h). Prints ms per stage.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -43,6 +44,7 @@ int main(int argc, char** argv) {
   std::vector<uint8_t> px;
   double t_view = 0, t_draw = 0, t_read = 0;
   size_t nchains = 0;
+  std::vector<double> totals;
   for (int f = -2; f < frames; ++f) {  // two warm-up frames
     const auto a = Clock::now();
     const SceneView v = scene_view_from_snapshot(snap, vo);
@@ -57,12 +59,15 @@ int main(int argc, char** argv) {
     t_view += std::chrono::duration<double, std::milli>(b - a).count();
     t_draw += std::chrono::duration<double, std::milli>(c - b).count();
     t_read += std::chrono::duration<double, std::milli>(d - c).count();
+    totals.push_back(std::chrono::duration<double, std::milli>(d - a).count());
   }
+  std::sort(totals.begin(), totals.end());
   const double n = frames > 0 ? frames : 1;
   std::printf("%s | %dx%d | %zu spheres, %zu clumps, %zu contacts -> %zu chains | camera %s\n",
               r.context().gl_renderer().c_str(), width, height, snap.spheres.size(), snap.clumps.size(),
               snap.contacts.size(), nchains, camera.c_str());
-  std::printf("ms per frame: view %.1f  draw %.1f  readback %.1f  total %.1f (mean of %d)\n", t_view / n, t_draw / n,
-              t_read / n, (t_view + t_draw + t_read) / n, frames);
+  std::printf("ms per frame: view %.1f  draw %.1f  readback %.1f  total %.1f (mean of %d)  median %.1f  best %.1f\n",
+              t_view / n, t_draw / n, t_read / n, (t_view + t_draw + t_read) / n, frames,
+              totals.empty() ? 0.0 : totals[totals.size() / 2], totals.empty() ? 0.0 : totals.front());
   return 0;
 }
