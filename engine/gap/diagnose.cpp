@@ -88,9 +88,13 @@ void sim_stats(const Observations& o, const std::vector<RunObservables>& runs, s
   sd.assign(o.items.size(), kNaN);
   for (size_t i = 0; i < o.items.size(); ++i) {
     std::vector<double> v;
+    double T = 0;
     for (const auto& r : runs) {
       const double x = value_of(r, o.items[i]);
-      if (std::isfinite(x)) v.push_back(x);
+      if (std::isfinite(x)) {
+        v.push_back(x);
+        T = r.window_s;
+      }
     }
     if (v.empty()) continue;
     double m = 0;
@@ -99,7 +103,9 @@ void sim_stats(const Observations& o, const std::vector<RunObservables>& runs, s
     double var = 0;
     for (double x : v) var += (x - m) * (x - m);
     mean[i] = m;
-    sd[i] = v.size() > 1 ? std::sqrt(var / (v.size() - 1)) : kNaN;
+    // the spread of a few seeds can be 0 for a discrete observable: floor it at its resolution
+    const double res = resolution_sd(o.items[i].observable, m, T);
+    sd[i] = v.size() > 1 ? std::max(std::sqrt(var / (v.size() - 1)), res) : (res > 0 ? res : kNaN);
   }
 }
 
@@ -304,7 +310,7 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
     c.r.discrete = e->discrete;
     for (double s : e->grid(base, opt.grid_points)) {
       c.r.strengths.push_back(s);
-      const bool is_base = e->log_scale ? std::abs(std::log(s / c.b)) < 1e-9 : std::abs(s - c.b) < 1e-12;
+      const bool is_base = e->log_scale ? std::abs(std::log(s / c.b)) < 1e-9 : std::abs(s - c.b) <= 1e-9 * (e->hi - e->lo);
       c.r.mean.push_back(m0);
       c.r.err.push_back(is_base ? e0 : eR);
       if (is_base) continue;

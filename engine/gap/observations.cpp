@@ -189,6 +189,7 @@ RunObservables extract_observables(const nlohmann::json& rs, const nlohmann::jso
   const bool window = num(rs, {"analysis_window", "x_from_over_D"}, x0) && num(rs, {"analysis_window", "x_to_over_D"}, x1) &&
                       num(rs, {"analysis_window", "t_start"}, t0) && num(rs, {"analysis_window", "t_end"}, t1);
   const double T = window ? t1 - t0 : 0;
+  r.window_s = T;
   double v = 0;
   if (num(a, {"A3_deposit", "deposited_volume_m3"}, v) && window && D > 0 && W > 0 && x1 > x0)
     r.scalar["deposited_volume_per_area"] = v / ((x1 - x0) * D * W * D);
@@ -241,7 +242,7 @@ RunObservables observe_run_dir(const std::string& dir) {
     throw InputError(ap + ": invalid JSON: " + e.what());
   }
   double mf = std::nan("");
-  if (fs::exists(dir + "/flow.csv")) {
+  if (fs::exists(dir + "/flow.csv")) try {
     auto f = analysis::read_flow_csv(dir + "/flow.csv");
     double t0 = 0, t1 = 0;
     if (num(rs, {"analysis_window", "t_start"}, t0) && num(rs, {"analysis_window", "t_end"}, t1) && t1 > t0) {
@@ -250,6 +251,8 @@ RunObservables observe_run_dir(const std::string& dir) {
       for (double x : f.mass) m += x;
       mf = m / (t1 - t0);
     }
+  } catch (const InputError& e) {  // an unreadable flow file costs mass_flow_rate only
+    std::fprintf(stderr, "gap: warning: %s (mass_flow_rate left out)\n", e.what());
   }
   RunObservables r = extract_observables(rs, a, mf, sp);
   // One event per analysed window: the resolution of the frequency observables.
@@ -268,10 +271,18 @@ double abs_floor(const std::string& obs) {
 }
 }  // namespace
 
+double resolution_sd(const std::string& obs, double value, double T) {
+  if (obs.find("frequency_hz") != std::string::npos && T > 0) return std::sqrt(std::max(std::abs(value) * T, 1.0)) / T;
+  if (obs == "mean_patch_length_over_D") return 0.5;   // patches are whole 1 D legends
+  if (obs == "mean_jam_duration_over_t0") return 0.01;  // one flow window
+  return 0;
+}
+
 Observations combine_runs(const std::vector<RunObservables>& runs, double rel_floor) {
   struct Acc {
     Observation proto;
     std::vector<double> v;
+    double T = 0;
   };
   std::map<std::string, Acc> acc;
   std::vector<std::string> order;
@@ -287,6 +298,7 @@ Observations combine_runs(const std::vector<RunObservables>& runs, double rel_fl
       order.push_back(k);
     }
     acc[k].v.push_back(val);
+    acc[k].T = r.window_s;
   };
   for (const auto& r : runs) {
     for (const auto& info : observables()) {
@@ -314,7 +326,8 @@ Observations combine_runs(const std::vector<RunObservables>& runs, double rel_fl
     o.spread = sd;
     // one replicate: no spread to go on, so 10 % of the value stands in
     const double se = n > 1 ? sd / std::sqrt(static_cast<double>(n)) : 0.1 * std::abs(m);
-    o.sigma = std::max({se, rel_floor * std::abs(m), abs_floor(o.observable)});
+    o.sigma = std::max({se, resolution_sd(o.observable, m, a.T) / std::sqrt(static_cast<double>(n)),
+                        rel_floor * std::abs(m), abs_floor(o.observable)});
     out.items.push_back(o);
   }
   return out;

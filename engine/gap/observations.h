@@ -53,6 +53,7 @@ void write_observations(const std::string& path, const Observations& o);  // ato
 // RUNDIR/analysis/summary.json; `mass_flow` (kg/s) is read by the caller from flow.csv.
 struct RunObservables {
   double gap_over_D = 0, speed = 0;
+  double window_s = 0;  // s, duration of the analysed window (counting resolution of the frequencies)
   std::map<std::string, double> scalar;                         // observable -> value
   std::map<std::string, std::map<double, double>> profile;      // observable -> at -> value
 };
@@ -63,9 +64,13 @@ RunObservables observe_run_dir(const std::string& run_dir);
 // Profile positions written by `gap observe` (before: H/D; under: l/D).
 const std::vector<double>& profile_points(const std::string& observable);
 
+// The resolution floor of an observable's standard deviation: frequencies from counts N in a
+// window T: sqrt(max(N, 1)) / T (Poisson, at least one event); lengths in whole bins; 0 else.
+double resolution_sd(const std::string& observable, double value, double window_s);
+
 // Mean and spread over replicate runs, grouped by condition (gap, speed): one observation per
-// observable (and profile point) and condition; sigma = sd / sqrt(n), floored at
-// rel_floor |mean| and at the observable's absolute floor (counts: one event per window).
+// observable (and profile point) and condition; sigma = max(sd, resolution) / sqrt(n), floored
+// at rel_floor |mean| and at the observable's absolute floor.
 Observations combine_runs(const std::vector<RunObservables>& runs, double rel_floor = 0.02);
 
 }  // namespace spreadlab::gap

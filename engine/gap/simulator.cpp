@@ -37,7 +37,7 @@ void apply_fidelity(scene::Scene& s, const std::string& f) {
 }
 
 nlohmann::json to_json(const RunObservables& r) {
-  nlohmann::json j = {{"gap_over_D", r.gap_over_D}, {"speed", r.speed}, {"scalar", r.scalar}};
+  nlohmann::json j = {{"gap_over_D", r.gap_over_D}, {"speed", r.speed}, {"window_s", r.window_s}, {"scalar", r.scalar}};
   nlohmann::json p = nlohmann::json::object();
   for (const auto& [obs, m] : r.profile) {
     nlohmann::json a = nlohmann::json::array();
@@ -52,6 +52,7 @@ RunObservables run_observables_from_json(const nlohmann::json& j) {
   RunObservables r;
   r.gap_over_D = j.at("gap_over_D");
   r.speed = j.at("speed");
+  r.window_s = j.value("window_s", 0.0);
   for (auto it = j.at("scalar").begin(); it != j.at("scalar").end(); ++it) r.scalar[it.key()] = it.value();
   for (auto it = j.at("profile").begin(); it != j.at("profile").end(); ++it)
     for (const auto& pv : it.value()) r.profile[it.key()][pv[0].get<double>()] = pv[1].get<double>();
@@ -103,7 +104,13 @@ std::vector<RunObservables> EngineSimulator::run(const std::vector<scene::Scene>
   for (size_t i = 0; i < scenes.size(); ++i) {
     const std::string f = entry_dir(scenes[i]) + "/observables.json";
     if (fs::exists(f)) {
-      out[i] = run_observables_from_json(nlohmann::json::parse(analysis::read_text_file(f)));
+      const auto j = nlohmann::json::parse(analysis::read_text_file(f));
+      if (!j.contains("window_s") && fs::exists(entry_dir(scenes[i]) + "/run/summary.json")) {
+        out[i] = observe_run_dir(entry_dir(scenes[i]) + "/run");  // an older entry: re-extract
+        write_file_atomic(f, to_json(out[i]).dump(1) + "\n");
+      } else {
+        out[i] = run_observables_from_json(j);
+      }
     } else {
       todo.push_back(i);
     }
