@@ -1,7 +1,8 @@
 // Observers of a spreading run: they read the State after a step and never write it.
 //   FlowRecorder    - mass through the gap per window (A6): clumps whose centres cross the plane
-//                     of the blade's front face below its edge, heap side -> wake side
-//                     (a crossing back counts negative, so jiggling on the plane cancels).
+//                     of the blade's front face below its edge, heap side -> wake side; each
+//                     clump counts once, at its first crossing (a clump jiggling on the plane
+//                     is not counted twice, and no window is negative).
 //   WakeRecorder    - p_x(t) = sum(m u_x) / (m0 U) in the wake region behind the blade (A7).
 //   ProfileRecorder - u_x/U in the "before blade" (A1) and "under blade" (A2) bins while the
 //                     blade front is inside the analysed window.
@@ -20,14 +21,16 @@ class FlowRecorder {
  public:
   void begin(const Model& m, const State& s, double window_s);
   void sample(const Model& m, const State& s);
-  std::string csv(double t_end) const;  // header t_start,t_end,mass
+  std::string csv(double t_end) const;  // header t_start,t_end,mass,count
   double total_mass() const;
   void save(std::string& out) const;
   void load(const std::string& in, size_t& pos, const std::string& origin);
 
   double t_begin = 0, window = 0;
   std::vector<double> mass;      // kg per window
+  std::vector<int32_t> count;    // clumps per window
   std::vector<double> prev_rel;  // m, x - x_front of every clump at the last sample
+  std::vector<uint8_t> crossed;  // 1 once a clump has been counted
 };
 
 class WakeRecorder {

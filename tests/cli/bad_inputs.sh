@@ -211,7 +211,7 @@ if [ "${CLI_SKIP_RUNS:-0}" != 1 ]; then
   "$EXE" run "$CI" "${TINY[@]}" --out kill >kill.log 2>&1 &
   PID=$!
   if wait_for kill/checkpoint.bin $PID 120; then
-    sleep 1
+    # at once: the tiny run may finish (and remove its checkpoint) within a second
     kill -KILL $PID
     wait $PID 2>/dev/null
     if "$EXE" run "$CI" "${TINY[@]}" --resume --out kill >kill_resume.log 2>&1 && grep -q "resuming at step [1-9]" kill_resume.log; then

@@ -48,7 +48,9 @@ TEST(SceneSchema, UnknownSectionIsAnError) {
 
 TEST(SceneSchema, WrongTypeOutOfRangeAndNonFiniteNameTheKey) {
   EXPECT_NE(error_of("[blade]\nspeed = \"fast\"\n").find("key 'blade.speed': must be a number"), std::string::npos);
-  EXPECT_NE(error_of("[blade]\nspeed = -1.0\n").find("key 'blade.speed': value -1 out of range"), std::string::npos);
+  const std::string range = error_of("[blade]\nspeed = -1.0\n");
+  EXPECT_NE(range.find("key 'blade.speed': value -1"), std::string::npos) << range;
+  EXPECT_NE(range.find("out of range"), std::string::npos) << range;
   EXPECT_NE(error_of("[blade]\nspeed = nan\n").find("key 'blade.speed': must be finite"), std::string::npos);
   EXPECT_NE(error_of("[blade]\nspeed = inf\n").find("must be finite"), std::string::npos);
   EXPECT_NE(error_of("[powder]\nclumps = 2.5\n").find("key 'powder.clumps': must be an integer"), std::string::npos);
