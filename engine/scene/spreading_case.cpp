@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "engine/contact/registry.h"
+#include "engine/scene/powder.h"
 #include "engine/util/errors.h"
 
 namespace spreadlab::scene {
@@ -16,18 +17,6 @@ double scaled_gamma(const Scene& s, double E) {
   return g * s.num("material.cohesion_multiplier");
 }
 
-namespace {
-ClumpTemplate scaled(const ClumpTemplate& t, double k) {
-  ClumpTemplate o = t;
-  for (auto& c : o.centres) c *= k;
-  for (auto& r : o.radii) r *= k;
-  o.volume *= k * k * k;
-  o.inertia_per_density *= k * k * k * k * k;
-  o.com_in_input *= k;
-  o.bounding_radius *= k;
-  return o;
-}
-}  // namespace
 
 Model soften(const Model& full, const Scene& s, double factor) {
   Model m = full;
@@ -75,7 +64,7 @@ Model build_model(const Scene& s, const Powder& powder) {
   m.types.reserve(powder.clumps.size());
   for (const auto& c : powder.clumps) {
     ClumpType t;
-    t.shape = scaled(units.at(static_cast<size_t>(c.shape)), c.scale);
+    t.shape = powder::scale_template(units.at(static_cast<size_t>(c.shape)), c.scale);
     t.shape.size_class = c.size_class;
     t.shape.d_a = c.d_a;
     t.material = 0;
