@@ -95,7 +95,7 @@ const std::vector<KeySpec>& schema() {
       I("output.record_every", 10, 1, 1e6, "steps between recorder samples (flow crossings, profiles, wake)"),
       D("output.snapshot_interval_over_t0", 2.0, 0.01, 1e6, "simulated time between snapshots, in t0"),
       B("output.vtk", false, "also write each snapshot as ParaView .vtp"),
-      D("output.checkpoint_minutes", 5, 0.05, 1e4, "wall-clock minutes between checkpoints"),
+      D("output.checkpoint_minutes", 5, 1e-3, 1e4, "wall-clock minutes between checkpoints"),
       D("output.wake_length_over_D", 10, 0.5, 1e3, "length of the wake region behind the blade (A7), in D"),
       D("output.wake_height_over_gap", 2, 0.1, 100, "height of the wake region over the gap (A7)"),
   };

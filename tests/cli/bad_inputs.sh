@@ -56,7 +56,7 @@ E2() { expect 2 "$@"; }
 
 CI="$SRC/assets/scenes/ci.toml"
 TINY=(--set powder.clumps=80 --set run.layer_length_over_D=6 --set run.analysis_length_over_D=4
-      --set output.checkpoint_minutes=0.05)
+      --set output.checkpoint_minutes=0.002)  # 0.12 s: a quiet machine finishes this run in seconds
 
 # ---------------------------------------------------------------- scene files
 printf '[blade\ngap_over_D = 2.0\n' >syntax.toml
