@@ -91,7 +91,9 @@ TEST(EffectRegistry, AtLeastSixEffectsEachWithValidKeysOffValueRangeAndAGridThro
     EXPECT_TRUE(has || e.discrete) << e.name;
     // applying the baseline strength leaves the scene's hash unchanged (base friction: -1
     // means "material.friction", so the key changes while the physics does not)
-    if (e.name != "base_friction") EXPECT_EQ(gap::with_effect(base, e, b).hash_of({""}), base.hash_of({""})) << e.name;
+    if (e.name != "base_friction") {
+      EXPECT_EQ(gap::with_effect(base, e, b).hash_of({""}), base.hash_of({""})) << e.name;
+    }
   }
   EXPECT_THROW(gap::parse_effect_list("cohesion,drag"), InputError);
   EXPECT_EQ(gap::parse_effect_list("cohesion,fines").size(), 2u);
