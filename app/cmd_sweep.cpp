@@ -37,6 +37,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/commands.h"
+#include "engine/util/stop_signals.h"
 #include "engine/analysis/cross_run.h"
 #include "engine/scene/scene.h"
 #include "engine/util/atomic_file.h"
@@ -129,8 +130,6 @@ struct Job {
   std::chrono::steady_clock::time_point started;
 };
 
-std::atomic<int> g_stop{0};
-extern "C" void on_sweep_signal(int sig) { g_stop.store(sig); }
 
 int default_jobs() {
   const unsigned n = std::thread::hardware_concurrency();
@@ -199,16 +198,7 @@ class Sweep {
     write_manifest();
     say("sweep: %zu runs, %d at a time, %d thread%s each -> %s", jobs_.size(), jobs_count_, a_.threads,
         a_.threads == 1 ? "" : "s", a_.out.c_str());
-    g_stop.store(0);
-    auto old_int = std::signal(SIGINT, on_sweep_signal);
-    auto old_term = std::signal(SIGTERM, on_sweep_signal);
-    struct Restore {
-      decltype(old_int) a, b;
-      ~Restore() {
-        std::signal(SIGINT, a);
-        std::signal(SIGTERM, b);
-      }
-    } restore{old_int, old_term};
+    const StopSignals stop_signals;
 
     run_phase(false);
     if (interrupted_) {
@@ -358,7 +348,7 @@ class Sweep {
     auto last_report = std::chrono::steady_clock::now();
     const char* what = analyze ? "analyze" : "run";
     while (next < queue.size() || !running.empty()) {
-      if (g_stop.load() && !interrupted_) {
+      if (StopSignals::requested() && !interrupted_) {
         interrupted_ = true;
         say("sweep: stopping: asking %zu running %s%s to checkpoint and stop", running.size(), what,
             running.size() == 1 ? "" : "s");

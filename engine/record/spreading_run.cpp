@@ -17,6 +17,7 @@
 #include "engine/core/world.h"
 #include "engine/record/bytes.h"
 #include "engine/record/session.h"
+#include "engine/util/stop_signals.h"
 #include "engine/record/snapshot.h"
 #include "engine/scene/bed.h"
 #include "engine/scene/spreading_case.h"
@@ -27,8 +28,6 @@ namespace spreadlab::record {
 
 namespace {
 
-std::atomic<int> g_signal{0};
-extern "C" void on_signal(int sig) { g_signal.store(sig); }
 
 struct Progress {
   bool tty = false, enabled = true;
@@ -56,12 +55,13 @@ struct Progress {
 
 }  // namespace
 
-bool stop_requested() { return g_signal.load() != 0; }
+bool stop_requested() { return StopSignals::requested(); }
 
 RunResult run_spreading(const scene::Scene& sc, const RunOptions& opts) {
   if (opts.out_dir.empty()) throw InputError("run: --out DIR is required");
   const int threads = opts.threads > 0 ? opts.threads : static_cast<int>(sc.integer("run.threads"));
   if (threads > 0) omp_set_num_threads(threads);
+  const StopSignals stop_signals;  // before the bed: a signal while pouring stops at the first check
   SpreadingSession session(sc, opts.out_dir);
   Progress prog;
   prog.tty = ::isatty(2) != 0;
@@ -76,16 +76,6 @@ RunResult run_spreading(const scene::Scene& sc, const RunOptions& opts) {
   }
 
   const double ckpt_interval = sc.num("output.checkpoint_minutes") * 60.0;
-  g_signal.store(0);
-  auto old_int = std::signal(SIGINT, on_signal);
-  auto old_term = std::signal(SIGTERM, on_signal);
-  struct Restore {
-    decltype(old_int) a, b;
-    ~Restore() {
-      std::signal(SIGINT, a);
-      std::signal(SIGTERM, b);
-    }
-  } restore{old_int, old_term};
 
   const auto t_wall0 = std::chrono::steady_clock::now();
   auto last_ckpt = t_wall0;
