@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/deps.sh
-bash scripts/build.sh
+bash scripts/build.sh -DSPREADLAB_TESTS=OFF  # the tests are built by scripts/test.sh
 out=${1:-runs/demo}
 ./build/bin/spreadlab run assets/scenes/demo.toml --out "$out"
 ./build/bin/spreadlab analyze "$out"
