@@ -508,15 +508,15 @@ void f5(const Ctx& c, const json& f, FindingResult& r) {
   r.figures = {kFig10};
 }
 
-// A3: V_pt per gap (scaled to the first run's analysed area when the areas differ), fitted on
+// A3: V_pt per gap (scaled to the largest analysed area when the runs' areas differ), fitted on
 // the per-gap means so that the seeds at a gap weigh as one point.
 Quantity deposit_quantity(const Ctx& c, std::vector<std::string>* warnings) {
   double ref_area = 0;
   bool differ = false;
   for (const auto& r : c.runs)
     if (r.v.count("a3.volume") && r.area_m2 > 0) {
-      if (ref_area == 0) ref_area = r.area_m2;
-      else if (std::fabs(r.area_m2 - ref_area) > 1e-6 * ref_area) differ = true;
+      if (ref_area > 0 && std::fabs(r.area_m2 - ref_area) > 1e-6 * std::max(ref_area, r.area_m2)) differ = true;
+      ref_area = std::max(ref_area, r.area_m2);
     }
   Ctx scaled = c;
   if (differ) {
@@ -726,7 +726,7 @@ void f15(const Ctx& c, const json&, FindingResult& r) {
 // ---------------------------------------------------------------------------------------------
 // Conditions.
 
-// The raw value of `key` in [section] of a TOML text, without its comment ("" when absent).
+// The value of `key` in [section] of a TOML text, without its comment and quotes ("" when absent).
 // A line scan is enough: scene.toml is written by `spreadlab run` one key per line.
 std::string scene_value(const std::string& text, const std::string& section, const std::string& key) {
   std::string cur;
@@ -752,7 +752,9 @@ std::string scene_value(const std::string& text, const std::string& section, con
     }
     v = v.substr(0, cut);
     const size_t s = v.find_first_not_of(" \t"), e = v.find_last_not_of(" \t\r");
-    return s == std::string::npos ? "" : v.substr(s, e - s + 1);
+    v = s == std::string::npos ? "" : v.substr(s, e - s + 1);
+    if (v.size() >= 2 && v.front() == '"' && v.back() == '"') v = v.substr(1, v.size() - 2);
+    return v;
   }
   return "";
 }
@@ -1144,6 +1146,9 @@ std::string validation_markdown(const ValidationResult& r, const std::set<std::s
         "from one gap to the next, the largest gap's mean is below the smallest's (for \"sharply\": at most " +
         fmt(kTol.sharp_ratio) + " times it) and at least " + std::to_string(kTol.trend_min_gaps) +
         " gaps were run; partial when the largest gap's mean is below the smallest's but one of those fails; fail otherwise.\n"
+        "- Figures: the cross-gap ones (`*_by_gap.png`) draw the lowest seed of each gap; the per-gap ones "
+        "(`*_gap<δ/D>.png`) are copied from that run's analysis; Fig. 12 shows every run with the line fitted to the "
+        "per-gap means.\n"
         "- The tolerance of every check is written beside it. The paper gives one run per gap, so its own scatter is "
         "unknown; the tolerances are what a difference of about one bin, or 10-30 %, allows.\n\n";
   conditions_md(r, md);

@@ -287,6 +287,18 @@ TEST(Validation, F6F7DepositFit) {
   EXPECT_EQ(verdict(runs, 7), Verdict::agree);  // V = 2e-11 (delta/D - 1)
 }
 
+TEST(Validation, DepositsOverDifferentAreasAreScaled) {
+  auto runs = paper_like_runs();
+  runs[0].analysis["A4_A5_A9_patches"]["window"]["x_to_over_D"] = 100.0;  // half the area of the others
+  runs[0].analysis["A3_deposit"]["deposited_volume_m3"] = 0.5e-11;       // so half of 2e-11 (1.5 - 1)
+  const auto r = validate_runs(runs, paper_findings(), "findings.json");
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_NE(r.warnings[0].find("analysed areas differ"), std::string::npos);
+  EXPECT_DOUBLE_EQ(r.deposit.at(1.5)->stat.mean, 1e-11);
+  ASSERT_TRUE(r.deposit_fit);
+  EXPECT_NEAR(r.deposit_fit->delta_c_over_D, 1.0, 1e-9);
+}
+
 TEST(Validation, F8PatchCount) {
   auto runs = paper_like_runs();
   runs[3].analysis["A4_A5_A9_patches"] = patches({2, 4});  // a 4 D patch at 3 D
@@ -444,7 +456,7 @@ TEST(Validation, LoadsRunAndSweepDirectories) {
   EXPECT_EQ(runs[0].run["seed"], 7);
   EXPECT_TRUE(runs[0].figures.count("fig17_wake.png"));
   const auto r = validate_runs(runs, paper_findings(), "f");
-  EXPECT_EQ(r.runs[0]["scene_shape"], "\"clumps\"");
+  EXPECT_EQ(r.runs[0]["scene_shape"], "clumps");
   EXPECT_EQ(r.runs[0]["scene_layer_length_over_D"], "30.0");
   ASSERT_EQ(r.copies.size(), 1u);
   EXPECT_EQ(r.copies[0].name, "fig17_wake_gap1.5.png");
