@@ -7,6 +7,12 @@ if(TARGET spreadlab)
   target_link_libraries(spreadlab PRIVATE spreadlab_bench)
 endif()
 
+# The stand-alone bench executables; the sanitizer build leaves them out (scripts/sanitize-tests.sh).
+option(SPREADLAB_BENCH_TOOLS "Build bench_micro and spreadlab-bench" ON)
+if(NOT SPREADLAB_BENCH_TOOLS)
+  return()
+endif()
+
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
   add_executable(bench_micro micro/bench_kernels.cpp)

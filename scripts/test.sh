@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Builds and runs every test: installs what it needs, builds Release with tests, runs ctest
 # (unit and physics tests, the CLI bad-input battery, headless rendering, the window under
-# Xvfb). SPREADLAB_SANITIZE_TESTS=1 adds the AddressSanitizer + UndefinedBehaviorSanitizer build
-# of the test suite (scripts/sanitize-tests.sh); it is off by default until its full run has
-# been timed and verified in CI (about 15 more minutes on 2 cores).
+# Xvfb, the Slurm cluster and LAMMPS round trip), then the AddressSanitizer +
+# UndefinedBehaviorSanitizer build of the test suite (scripts/sanitize-tests.sh;
+# SPREADLAB_SANITIZE_TESTS=0 leaves it out).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/deps.sh
@@ -12,6 +12,6 @@ export SPREADLAB_CACHE="${SPREADLAB_CACHE:-$PWD/build/cache}"
 # short OpenMP spin before sleeping: test executables do not re-exec as spreadlab does
 export GOMP_SPINCOUNT="${GOMP_SPINCOUNT:-10000}"
 (cd build && ctest --output-on-failure -j1 --timeout 900)
-if [ "${SPREADLAB_SANITIZE_TESTS:-0}" = 1 ]; then
+if [ "${SPREADLAB_SANITIZE_TESTS:-1}" = 1 ]; then
   bash scripts/sanitize-tests.sh
 fi
