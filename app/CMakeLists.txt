@@ -8,7 +8,7 @@ add_executable(spreadlab main.cpp commands.cpp ${SPREADLAB_COMMAND_SOURCES})
 target_include_directories(spreadlab PRIVATE ${SPREADLAB_ROOT})
 target_link_libraries(spreadlab PRIVATE CLI11::CLI11 spreadlab_util)
 # Libraries that exist are linked; each folder adds its own library target.
-foreach(lib spreadlab_analysis spreadlab_core spreadlab_scene spreadlab_record spreadlab_render spreadlab_render_engine spreadlab_gap)
+foreach(lib spreadlab_batch spreadlab_analysis spreadlab_core spreadlab_scene spreadlab_record spreadlab_render spreadlab_render_engine spreadlab_gap)
   if(TARGET ${lib})
     target_link_libraries(spreadlab PRIVATE ${lib})
   endif()

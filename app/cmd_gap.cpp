@@ -4,7 +4,8 @@
 //   gap diagnose --real OBS.json --scene SCENE.toml [--effects a,b] [--fidelity fast|paper]
 //                [--withhold KEY=VALUES] [--replicates R] [--jobs N] --out DIR
 //   gap selftest [--trials N] [--seed S] [--fidelity fast] [--scene SCENE] --out DIR
-// Simulations are child processes of this executable, cached by scene hash in --cache
+// Simulations are child processes of this executable (or, with --scheduler slurm, the tasks of
+// a Slurm job array per batch, scripts in CACHE/slurm/), cached by scene hash in --cache
 // (default $SPREADLAB_CACHE/gap or ~/.cache/spreadlab/gap), so a re-run is free.
 #include <cstdio>
 #include <cstdlib>
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "app/commands.h"
+#include "app/scheduler_cli.h"
 #include "engine/gap/diagnose.h"
 #include "engine/gap/effects.h"
 #include "engine/gap/observations.h"
@@ -39,6 +41,7 @@ struct SimArgs {
   std::vector<std::string> sets;
   int replicates = 1, baseline_replicates = 2, grid = 2, jobs = 0, threads = 1;
   long long seed = 1;
+  batch::SchedulerArgs sched;
 };
 
 void add_sim_options(CLI::App* c, SimArgs& a, bool scene_required, bool seed_option = true) {
@@ -58,6 +61,7 @@ void add_sim_options(CLI::App* c, SimArgs& a, bool scene_required, bool seed_opt
   c->add_option("--engine", a.engine, "the spreadlab executable the simulations run with (default: this one)");
   c->add_option("--cache", a.cache, "simulation cache folder (default $SPREADLAB_CACHE/gap or ~/.cache/spreadlab/gap)");
   if (seed_option) c->add_option("--seed", a.seed, "first replicate seed of the model runs (default 1)");
+  add_scheduler_options(c, a.sched);
 }
 
 scene::Scene model_scene(const SimArgs& a) {
@@ -79,8 +83,11 @@ gap::DiagnoseOptions diag_options(const SimArgs& a) {
 
 std::unique_ptr<gap::EngineSimulator> make_sim(const SimArgs& a) {
   const int jobs = a.jobs > 0 ? a.jobs : std::max(1u, std::thread::hardware_concurrency());
-  return std::make_unique<gap::EngineSimulator>(a.engine.empty() ? gap::self_exe() : a.engine, a.cache.empty() ? default_cache() : a.cache, jobs,
-                                                a.threads);
+  const std::string cache = a.cache.empty() ? default_cache() : a.cache;
+  std::error_code ec;
+  const std::string engine = a.engine.empty() ? gap::self_exe() : fs::absolute(a.engine, ec).string();
+  std::shared_ptr<batch::Scheduler> sched = batch::make_scheduler(a.sched, jobs, cache + "/slurm", a.threads, "spreadlab-gap");
+  return std::make_unique<gap::EngineSimulator>(engine, cache, jobs, a.threads, true, sched);
 }
 
 void add_gap(CLI::App& app) {

@@ -1,9 +1,15 @@
 // spreadlab sweep SCENE.toml --set-list KEY=V1,V2,... [--set-list ...] [--set KEY=VALUE]...
-//                 [--jobs N] [--threads-per-run T] --out DIR
-// One run per value (several --set-list keys: their cartesian product), each a child process
-// of this executable (`run SCENE --set ... --threads T --out DIR/<key>=<value>`), N at a time;
-// then `analyze` of each run (also child processes) and the cross-run analyses (A3 fit, curves
-// of all runs on one plot) into DIR/.
+//                 [--jobs N] [--threads-per-run T] [--scheduler local|slurm [slurm options]]
+//                 [--no-wait] --out DIR
+//           spreadlab sweep --collect DIR
+// One run per value (several --set-list keys: their cartesian product): `run SCENE --set ...
+// --threads T --out DIR/<key>=<value>` then `analyze` of it, as one task of a scheduler
+// (engine/batch): child processes of this executable, N at a time (local, the default), or one
+// task each of a Slurm job array (DIR must be on a file system the nodes share; DIR/slurm/
+// holds the job scripts and Slurm's output; failed tasks are resubmitted once). Then the
+// cross-run analyses (A3 fit, curves of all runs on one plot) into DIR/. With --no-wait the
+// sweep submits and returns; `sweep --collect DIR` waits for the tasks (reading the sweep from
+// DIR/sweep.json) and runs the cross-run analyses.
 //   DIR/<key>=<value>[,<key2>=<value2>...]/  the run directories
 //   DIR/logs/<run>.log                       each child's output (run, then analyze)
 //   DIR/sweep.json                           the sweep: scene, sets, runs with status and state hash
@@ -12,10 +18,10 @@
 // Rerunning the same command resumes: runs with summary.json are skipped, runs with a
 // checkpoint continue with --resume, analyses newer than their run are kept. A changed scene
 // or --set for an existing run name is an error (use another --out). SIGINT/SIGTERM are passed
-// to the running children (each writes a checkpoint); the sweep then exits with status 3.
+// to the running children (each writes a checkpoint); the sweep then exits with status 3 (Slurm:
+// the sweep stops waiting and the tasks keep running; collect them later).
 // Exit status 1 when a run failed (the others are still analysed), 0 when all succeeded.
 #include <fcntl.h>
-#include <spawn.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -37,13 +43,14 @@
 #include <nlohmann/json.hpp>
 
 #include "app/commands.h"
+#include "app/scheduler_cli.h"
+#include "engine/batch/scheduler.h"
 #include "engine/util/stop_signals.h"
 #include "engine/analysis/cross_run.h"
 #include "engine/scene/scene.h"
 #include "engine/util/atomic_file.h"
 #include "engine/util/errors.h"
 
-extern char** environ;
 
 namespace spreadlab::app {
 namespace {
@@ -51,10 +58,11 @@ namespace {
 namespace fs = std::filesystem;
 
 struct SweepArgs {
-  std::string scene, out;
+  std::string scene, out, collect;
   std::vector<std::string> set_lists, sets;
   int jobs = 0, threads = 1;
-  bool quiet = false;
+  bool quiet = false, no_wait = false;
+  batch::SchedulerArgs sched;
 };
 
 struct Axis {
@@ -125,50 +133,13 @@ struct Job {
   std::string dir, log;
   std::string status = "pending";         // pending, skipped, resumed, running, done, failed, interrupted
   std::string state_hash;
-  pid_t pid = -1;
-  bool analyzing = false;
-  std::chrono::steady_clock::time_point started;
+  bool runs = false;                      // its task runs the simulation (else analyze only)
 };
 
 
 int default_jobs() {
   const unsigned n = std::thread::hardware_concurrency();
   return n > 0 ? static_cast<int>(n) : 1;
-}
-
-// Starts `/proc/self/exe ARGS...` with stdout and stderr appended to `log`, stdin from /dev/null.
-pid_t spawn_self(const std::vector<std::string>& args, const std::string& log) {
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  std::vector<char*> argv;
-  static char self[] = "/proc/self/exe";
-  argv.push_back(self);
-  std::vector<std::string> copy = args;
-  for (auto& a : copy) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, "/proc/self/exe", &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) throw std::runtime_error(std::string("sweep: cannot start a child process: ") + std::strerror(rc));
-  return pid;
-}
-
-std::string last_line(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) return "";
-  f.seekg(0, std::ios::end);
-  const std::streamoff size = f.tellg();
-  const std::streamoff from = size > 4096 ? size - 4096 : 0;
-  f.seekg(from);
-  std::string tail((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  for (char& c : tail)
-    if (c == '\r') c = '\n';
-  while (!tail.empty() && (tail.back() == '\n' || tail.back() == ' ')) tail.pop_back();
-  const size_t nl = tail.rfind('\n');
-  return nl == std::string::npos ? tail : tail.substr(nl + 1);
 }
 
 std::string read_hash(const std::string& summary_path) {
@@ -192,24 +163,34 @@ class Sweep {
   explicit Sweep(const SweepArgs& a) : a_(a) {}
 
   int run() {
+    if (!a_.collect.empty()) load_collect();
     prepare();  // every InputError happens here, before anything is written
+    sched_ = batch::make_scheduler(a_.sched, jobs_count_, a_.out + "/slurm", a_.threads, "spreadlab-sweep");
+    if (a_.no_wait && sched_->name() == "local") throw InputError("sweep: --no-wait needs --scheduler slurm");
     make_dirs(a_.out);
     make_dirs(a_.out + "/logs");
     write_manifest();
-    say("sweep: %zu runs, %d at a time, %d thread%s each -> %s", jobs_.size(), jobs_count_, a_.threads,
-        a_.threads == 1 ? "" : "s", a_.out.c_str());
+    if (sched_->name() == "local")
+      say("sweep: %zu runs, %d at a time, %d thread%s each -> %s", jobs_.size(), jobs_count_, a_.threads,
+          a_.threads == 1 ? "" : "s", a_.out.c_str());
+    else
+      say("sweep: %zu runs as a Slurm job array, %d thread%s each -> %s", jobs_.size(), a_.threads,
+          a_.threads == 1 ? "" : "s", a_.out.c_str());
     const StopSignals stop_signals;
 
-    run_phase(false);
-    if (interrupted_) {
-      write_manifest();
-      say("sweep: interrupted; checkpoints written; rerun the same command to resume");
-      throw CLI::RuntimeError(3);
-    }
-    run_phase(true);
+    const bool all_ended = run_tasks();
     write_manifest();
+    if (!all_ended && !interrupted_) {
+      say("sweep: submitted; `spreadlab sweep --collect %s` waits for the tasks and runs the cross-run analyses",
+          a_.out.c_str());
+      return 0;
+    }
     if (interrupted_) {
-      say("sweep: interrupted during the analyses; rerun the same command to finish");
+      if (sched_->name() == "slurm")
+        say("sweep: stopped waiting; the Slurm tasks keep running; `spreadlab sweep --collect %s` gathers them",
+            a_.out.c_str());
+      else
+        say("sweep: interrupted; checkpoints written; rerun the same command to resume");
       throw CLI::RuntimeError(3);
     }
     cross_run();
@@ -235,7 +216,47 @@ class Sweep {
     std::fflush(stderr);
   }
 
+  // --collect DIR: the sweep as DIR/sweep.json recorded it, waiting for its tasks.
+  void load_collect() {
+    if (!a_.scene.empty() || !a_.set_lists.empty() || !a_.sets.empty())
+      throw InputError("sweep --collect " + a_.collect + ": give only the sweep folder (the rest is in its sweep.json)");
+    const std::string manifest = a_.collect + "/sweep.json";
+    nlohmann::json m;
+    try {
+      std::ifstream f(manifest);
+      if (!f) throw InputError(manifest + ": no sweep here (sweep.json missing)");
+      m = nlohmann::json::parse(f);
+      a_.scene = m.at("scene").get<std::string>();
+      a_.sets = m.at("set").get<std::vector<std::string>>();
+      a_.set_lists = m.at("set_list").get<std::vector<std::string>>();
+      a_.threads = m.value("threads_per_run", 1);
+      a_.jobs = m.value("jobs", 0);
+      if (m.contains("scheduler")) {
+        const auto& s = m["scheduler"];
+        batch::SlurmOptions& so = a_.sched.slurm;
+        a_.sched.scheduler = s.value("name", "local");
+        so.partition = s.value("partition", "");
+        so.time_limit = s.value("time", "");
+        so.account = s.value("account", "");
+        so.qos = s.value("qos", "");
+        so.max_running = s.value("max_running", 0);
+        so.retries = s.value("retries", 1);
+        so.sbatch_args = s.value("sbatch_args", std::vector<std::string>{});
+        so.poll_seconds = s.value("poll_seconds", 5.0);
+      }
+    } catch (const InputError&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw InputError(manifest + ": not a readable sweep manifest: " + e.what());
+    }
+    a_.out = a_.collect;
+    a_.no_wait = false;
+    a_.sched.slurm.wait = true;
+  }
+
   void prepare() {
+    if (a_.scene.empty()) throw InputError("sweep: a scene file (or --collect DIR) is required");
+    if (a_.out.empty()) throw InputError("sweep: --out DIR is required");
     if (a_.set_lists.empty()) throw InputError("sweep: at least one --set-list KEY=V1,V2,... is required");
     if (a_.jobs < 0) throw InputError("sweep: --jobs must be >= 1");
     if (a_.threads < 1) throw InputError("sweep: --threads-per-run must be >= 1");
@@ -307,6 +328,12 @@ class Sweep {
     m["scene"] = scene_path_;
     m["set"] = a_.sets;
     m["set_list"] = a_.set_lists;
+    m["threads_per_run"] = a_.threads;
+    m["jobs"] = a_.jobs;
+    const batch::SlurmOptions& so = a_.sched.slurm;
+    m["scheduler"] = {{"name", a_.sched.scheduler}, {"partition", so.partition}, {"time", so.time_limit},
+                      {"account", so.account}, {"qos", so.qos}, {"max_running", so.max_running},
+                      {"retries", so.retries}, {"sbatch_args", so.sbatch_args}, {"poll_seconds", so.poll_seconds}};
     nlohmann::json runs = earlier_runs_;
     for (const auto& j : jobs_)
       runs.push_back({{"name", j.name}, {"dir", j.name}, {"set", j.assignments}, {"scene_hash", j.scene_hash},
@@ -315,95 +342,111 @@ class Sweep {
     write_file_atomic(a_.out + "/sweep.json", m.dump(2) + "\n");
   }
 
-  std::vector<std::string> run_args(const Job& j, bool resume) const {
+  std::vector<std::string> run_args(const Job& j) const {
     std::vector<std::string> v = {"run", scene_path_};
     for (const auto& s : a_.sets) v.insert(v.end(), {"--set", s});
     for (const auto& s : j.assignments) v.insert(v.end(), {"--set", s});
-    v.insert(v.end(), {"--threads", std::to_string(a_.threads), "--out", j.dir});
-    if (resume) v.push_back("--resume");
+    v.insert(v.end(), {"--threads", std::to_string(a_.threads), "--out", fs::absolute(j.dir).string()});
     return v;
   }
 
-  // Phase 1 (analyze = false): the runs; phase 2: `analyze` of every finished run.
-  void run_phase(bool analyze) {
-    std::vector<Job*> queue;
+  // One task per run that needs work: `run` (resuming from its checkpoint) then `analyze`, or
+  // only `analyze` when the run finished earlier and its analyses are older than it.
+  bool run_tasks() {
+    std::vector<batch::Task> tasks;
+    std::vector<Job*> owner;
+    const std::string exe = batch::self_exe();
     for (auto& j : jobs_) {
-      if (!analyze) {
-        if (fs::exists(j.dir + "/summary.json")) {
-          j.status = "done";
-          j.state_hash = read_hash(j.dir + "/summary.json");
-          say("sweep: %s: finished earlier, skipped", j.name.c_str());
-          continue;
-        }
-        queue.push_back(&j);
-      } else {
-        if (j.status != "done") continue;
+      const bool finished = fs::exists(j.dir + "/summary.json");
+      if (finished) {
+        j.status = "done";
+        j.state_hash = read_hash(j.dir + "/summary.json");
+        say("sweep: %s: finished earlier, skipped", j.name.c_str());
         if (newer_or_same(j.dir + "/analysis/summary.json", j.dir + "/summary.json")) continue;
-        queue.push_back(&j);
       }
+      batch::Task t;
+      t.name = j.name;
+      t.log = fs::absolute(j.log).string();
+      j.runs = !finished;
+      if (j.runs) {
+        std::vector<std::string> r = run_args(j);
+        r.insert(r.begin(), exe);
+        t.commands.push_back(r);
+        t.resume_if_exists = fs::absolute(j.dir + "/checkpoint.bin").string();
+      }
+      t.commands.push_back({exe, "analyze", fs::absolute(j.dir).string()});
+      tasks.push_back(std::move(t));
+      owner.push_back(&j);
     }
-    const size_t total = queue.size();
-    size_t next = 0, finished = 0;
-    std::map<pid_t, Job*> running;
+    if (tasks.empty()) return true;
+    const size_t total = tasks.size();
+    size_t finished = 0;
+    std::map<size_t, std::chrono::steady_clock::time_point> running;
     auto last_report = std::chrono::steady_clock::now();
-    const char* what = analyze ? "analyze" : "run";
-    while (next < queue.size() || !running.empty()) {
+    batch::Events ev;
+    ev.started = [&](size_t i, size_t c) {
+      Job& j = *owner[i];
+      const bool analyze = !j.runs || c > 0;
+      if (!analyze) j.status = "running";
+      if (!running.count(i)) running[i] = std::chrono::steady_clock::now();
+      const bool resume = !analyze && fs::exists(j.dir + "/checkpoint.bin");
+      say("sweep: [%zu/%zu] %s %s%s (log %s)", finished, total, analyze ? "analyzing" : "started", j.name.c_str(),
+          resume ? " (resuming from its checkpoint)" : "", j.log.c_str());
+      if (!analyze) write_manifest();
+    };
+    ev.finished = [&](size_t i, const batch::TaskResult& r) {
+      Job& j = *owner[i];
+      running.erase(i);
+      ++finished;
+      const bool run_ok = fs::exists(j.dir + "/summary.json");
+      if (run_ok) {
+        j.status = "done";
+        j.state_hash = read_hash(j.dir + "/summary.json");
+      }
+      const bool failed_in_run = r.code != 0 && j.runs && r.failed_command == 0;
+      const std::string retried = r.attempts > 1 ? " (after " + std::to_string(r.attempts) + " submissions)" : "";
+      if (r.code == 0) {
+        say("sweep: [%zu/%zu] %s %s in %.0f s%s%s%s", finished, total, j.name.c_str(), j.runs ? "finished" : "analyzed",
+            r.seconds, j.runs && !j.state_hash.empty() ? ", state hash " : "", j.runs ? j.state_hash.c_str() : "",
+            retried.c_str());
+      } else if (failed_in_run && (r.code == 3 || (interrupted_ && r.code == 128 + SIGTERM))) {
+        // 3: stopped with a checkpoint; killed by our SIGTERM: stopped before its spreading
+        // phase (bed), it starts over on the next invocation.
+        j.status = "interrupted";
+        say("sweep: [%zu/%zu] %s stopped%s", finished, total, j.name.c_str(),
+            r.code == 3 ? " with a checkpoint" : " before its first checkpoint");
+      } else if (!failed_in_run && interrupted_) {
+        // the analysis was stopped by our SIGTERM: analysed on the next invocation
+      } else {
+        j.status = "failed";
+        const std::string why = r.code < 0 ? "ended without a result (cancelled, time limit or node failure)"
+                                           : "exit " + std::to_string(r.code);
+        say("sweep: [%zu/%zu] %s: %s failed (%s)%s: %s%s%s", finished, total, j.name.c_str(),
+            failed_in_run ? "run" : "analyze", why.c_str(), retried.c_str(), batch::last_line(j.log).c_str(),
+            r.note.empty() ? "" : "; see also ", r.note.c_str());
+      }
+      write_manifest();
+    };
+    ev.tick = [&] {
+      const auto now = std::chrono::steady_clock::now();
+      if (running.empty() || now - last_report < std::chrono::seconds(30)) return;
+      last_report = now;
+      for (const auto& [i, t] : running) say("sweep:   %s: %s", owner[i]->name.c_str(), batch::last_line(owner[i]->log).c_str());
+    };
+    ev.stop = [&] {
       if (StopSignals::requested() && !interrupted_) {
         interrupted_ = true;
-        say("sweep: stopping: asking %zu running %s%s to checkpoint and stop", running.size(), what,
-            running.size() == 1 ? "" : "s");
-        for (auto& [pid, j] : running) ::kill(pid, SIGTERM);
+        if (sched_->name() == "local")
+          say("sweep: stopping: asking %zu running task%s to checkpoint and stop", running.size(),
+              running.size() == 1 ? "" : "s");
       }
-      while (!interrupted_ && next < queue.size() && running.size() < static_cast<size_t>(jobs_count_)) {
-        Job& j = *queue[next++];
-        const bool resume = !analyze && fs::exists(j.dir + "/checkpoint.bin");
-        j.pid = spawn_self(analyze ? std::vector<std::string>{"analyze", j.dir} : run_args(j, resume), j.log);
-        j.started = std::chrono::steady_clock::now();
-        if (!analyze) j.status = "running";
-        running[j.pid] = &j;
-        say("sweep: [%zu/%zu] %s %s%s (log %s)", finished, total, analyze ? "analyzing" : "started", j.name.c_str(),
-            resume ? " (resuming from its checkpoint)" : "", j.log.c_str());
-      }
-      int status = 0;
-      const pid_t pid = ::waitpid(-1, &status, WNOHANG);
-      if (pid > 0 && running.count(pid)) {
-        Job& j = *running[pid];
-        running.erase(pid);
-        ++finished;
-        const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - j.started).count();
-        const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-        if (code == 0) {
-          if (!analyze) {
-            j.status = "done";
-            j.state_hash = read_hash(j.dir + "/summary.json");
-          }
-          say("sweep: [%zu/%zu] %s %s in %.0f s%s%s", finished, total, j.name.c_str(),
-              analyze ? "analyzed" : "finished", secs, j.state_hash.empty() || analyze ? "" : ", state hash ",
-              analyze ? "" : j.state_hash.c_str());
-        } else if (!analyze && (code == 3 || (interrupted_ && code == 128 + SIGTERM))) {
-          // 3: stopped with a checkpoint; killed by our SIGTERM: stopped before its spreading
-          // phase (bed), it starts over on the next invocation.
-          j.status = "interrupted";
-          say("sweep: [%zu/%zu] %s stopped%s", finished, total, j.name.c_str(),
-              code == 3 ? " with a checkpoint" : " before its first checkpoint");
-        } else {
-          if (interrupted_ && analyze) continue;  // stopped by our SIGTERM: analysed on the next invocation
-          j.status = "failed";
-          say("sweep: [%zu/%zu] %s: %s failed (exit %d): %s", finished, total, j.name.c_str(), what, code,
-              last_line(j.log).c_str());
-        }
-        if (!analyze) write_manifest();
-        continue;
-      }
-      if (pid < 0 && errno == ECHILD) break;
-      const auto now = std::chrono::steady_clock::now();
-      if (!running.empty() && now - last_report > std::chrono::seconds(30)) {
-        last_report = now;
-        for (const auto& [p, j] : running)
-          say("sweep:   %s: %s", j->name.c_str(), last_line(j->log).c_str());
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    }
+      return interrupted_ ? 2 : 0;
+    };
+    const bool all = sched_->run(tasks, ev);
+    if (!all)
+      for (auto* j : owner)
+        if (j->status == "pending" || j->status == "running") j->status = sched_->name() == "slurm" ? "submitted" : j->status;
+    return all;
   }
 
   void cross_run() {
@@ -429,24 +472,32 @@ class Sweep {
   nlohmann::json earlier_runs_ = nlohmann::json::array();
   int jobs_count_ = 1;
   bool interrupted_ = false;
+  std::unique_ptr<batch::Scheduler> sched_;
 };
 
 void add_sweep(CLI::App& app) {
   auto a = std::make_shared<SweepArgs>();
   CLI::App* cmd = app.add_subcommand(
       "sweep", "a run per value of one or more scene keys (in parallel), then the analyses of each and across runs");
-  cmd->add_option("scene", a->scene, "scene file (TOML), e.g. assets/scenes/demo.toml")->required();
+  cmd->add_option("scene", a->scene, "scene file (TOML), e.g. assets/scenes/demo.toml");
   cmd->add_option("--set-list", a->set_lists,
                   "swept key and its values, KEY=V1,V2,... (repeatable: the cartesian product), "
-                  "e.g. blade.gap_over_D=1.5,2.0,2.5,3.0")
-      ->required();
+                  "e.g. blade.gap_over_D=1.5,2.0,2.5,3.0");
   cmd->add_option("--set", a->sets, "override a scene key in every run, KEY=VALUE (repeatable)");
   cmd->add_option("--jobs", a->jobs, "runs at a time (default: the number of cores / --threads-per-run)");
   cmd->add_option("--threads-per-run", a->threads, "OpenMP threads of each run")->capture_default_str();
-  cmd->add_option("--out", a->out, "sweep directory: a run directory per value, logs/, the cross-run analyses")
-      ->required();
+  cmd->add_option("--out", a->out, "sweep directory: a run directory per value, logs/, the cross-run analyses");
   cmd->add_flag("--quiet", a->quiet, "no progress lines");
-  cmd->callback([a]() { Sweep(*a).run(); });
+  add_scheduler_options(cmd, a->sched);
+  cmd->add_flag("--no-wait", a->no_wait, "slurm: submit the job array and return (then `sweep --collect DIR`)");
+  cmd->add_option("--collect", a->collect,
+                  "wait for the tasks of the sweep in DIR (as its sweep.json recorded it), resubmit failed "
+                  "ones once, then run the cross-run analyses");
+  cmd->callback([a]() {
+    SweepArgs args = *a;
+    args.sched.slurm.wait = !args.no_wait;
+    Sweep(args).run();
+  });
 }
 
 const CommandRegistrar reg("sweep", &add_sweep);

@@ -8,6 +8,8 @@ PACKAGES=(
   libimgui-dev libstb-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   ffmpeg gnuplot-nox xvfb xauth
+  munge slurm-wlm             # tests/cluster: a single-node Slurm cluster (sweep --scheduler slurm)
+  lammps openmpi-bin          # tests/cluster: spreadlab export/import lammps, mpirun -np 2 lmp
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -5,4 +5,4 @@
 file(GLOB GAP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(spreadlab_gap STATIC ${GAP_SOURCES})
 target_include_directories(spreadlab_gap PUBLIC ${SPREADLAB_ROOT})
-target_link_libraries(spreadlab_gap PUBLIC spreadlab_analysis spreadlab_scene spreadlab_util nlohmann_json::nlohmann_json)
+target_link_libraries(spreadlab_gap PUBLIC spreadlab_batch spreadlab_analysis spreadlab_scene spreadlab_util nlohmann_json::nlohmann_json)

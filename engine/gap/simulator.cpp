@@ -1,32 +1,18 @@
 #include "engine/gap/simulator.h"
 
-#include <spawn.h>
-#include <sys/wait.h>
-#include <fcntl.h>
-#include <unistd.h>
-
-#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <mutex>
-#include <thread>
 
 #include "engine/analysis/csv.h"
 #include "engine/util/atomic_file.h"
 #include "engine/util/errors.h"
 
-extern char** environ;
-
 namespace spreadlab::gap {
 
 namespace fs = std::filesystem;
 
-std::string self_exe() {
-  std::error_code ec;
-  auto p = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string("spreadlab") : p.string();
-}
+std::string self_exe() { return batch::self_exe(); }
 
 void apply_fidelity(scene::Scene& s, const std::string& f) {
   if (f == "paper") return;
@@ -59,31 +45,14 @@ RunObservables run_observables_from_json(const nlohmann::json& j) {
   return r;
 }
 
-EngineSimulator::EngineSimulator(std::string exe, std::string cache_dir, int jobs, int threads, bool keep)
-    : exe_(std::move(exe)), cache_(std::move(cache_dir)), jobs_(std::max(1, jobs)), threads_(std::max(1, threads)), keep_(keep) {}
+EngineSimulator::EngineSimulator(std::string exe, std::string cache_dir, int jobs, int threads, bool keep,
+                                 std::shared_ptr<batch::Scheduler> scheduler)
+    : exe_(std::move(exe)), cache_(std::move(cache_dir)), jobs_(std::max(1, jobs)), threads_(std::max(1, threads)), keep_(keep),
+      sched_(scheduler ? std::move(scheduler) : std::make_shared<batch::LocalScheduler>(jobs_)) {}
 
 std::string EngineSimulator::entry_dir(const scene::Scene& s) const { return cache_ + "/" + s.hash_of({""}); }
 
 namespace {
-int spawn_wait(const std::vector<std::string>& args, const std::string& log) {
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) return -1;
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) return -1;
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
-}
 std::string tail_of(const std::string& path) {
   std::string t;
   try {
@@ -120,62 +89,64 @@ std::vector<RunObservables> EngineSimulator::run(const std::vector<scene::Scene>
     std::fprintf(stderr, "gap: %s: %zu simulations, all cached\n", what.c_str(), scenes.size());
     return out;
   }
-  std::fprintf(stderr, "gap: %s: %zu simulations (%zu cached), %d at a time\n", what.c_str(), todo.size(), cached, jobs_);
-  std::atomic<size_t> next{0};
-  std::mutex mu;
+  if (sched_->name() == "local")
+    std::fprintf(stderr, "gap: %s: %zu simulations (%zu cached), %d at a time\n", what.c_str(), todo.size(), cached,
+                 sched_->slots());
+  else
+    std::fprintf(stderr, "gap: %s: %zu simulations (%zu cached) as a %s job array\n", what.c_str(), todo.size(), cached,
+                 sched_->name().c_str());
+  std::vector<batch::Task> tasks;
+  for (const size_t i : todo) {
+    const std::string dir = fs::absolute(entry_dir(scenes[i])).string();
+    fs::create_directories(dir);
+    write_file_atomic(dir + "/scene.toml", scenes[i].to_toml());
+    batch::Task t;
+    t.name = scenes[i].hash_of({""});
+    t.log = dir + "/run.log";
+    t.append_log = false;
+    t.commands.push_back({exe_, "run", dir + "/scene.toml", "--out", dir + "/run", "--threads", std::to_string(threads_), "--quiet"});
+    tasks.push_back(std::move(t));
+  }
   size_t done = 0;
   std::string error;
   const auto t_start = std::chrono::steady_clock::now();
-  auto worker = [&] {
-    for (;;) {
-      const size_t k = next++;
-      if (k >= todo.size()) return;
-      {
-        std::lock_guard<std::mutex> l(mu);
-        if (!error.empty()) return;
-      }
-      const size_t i = todo[k];
-      const std::string dir = entry_dir(scenes[i]);
-      fs::create_directories(dir);
-      write_file_atomic(dir + "/scene.toml", scenes[i].to_toml());
-      const auto t0 = std::chrono::steady_clock::now();
-      const int rc = spawn_wait({exe_, "run", dir + "/scene.toml", "--out", dir + "/run", "--threads",
-                                 std::to_string(threads_), "--quiet"}, dir + "/run.log");
-      std::string err;
-      RunObservables r;
-      if (rc != 0) {
-        err = "simulation failed (exit " + std::to_string(rc) + ", log " + dir + "/run.log): " + tail_of(dir + "/run.log");
-      } else {
-        try {
-          r = observe_run_dir(dir + "/run");
-          write_file_atomic(dir + "/observables.json", to_json(r).dump(1) + "\n");
-          if (!keep_) {
-            std::error_code ec;
-            fs::remove_all(dir + "/run/snapshots", ec);
-          }
-        } catch (const std::exception& e) {
-          err = std::string("analysis of ") + dir + "/run failed: " + e.what();
+  batch::Events ev;
+  ev.stop = [&] { return error.empty() ? 0 : 1; };  // after a failure: start nothing more
+  ev.finished = [&](size_t k, const batch::TaskResult& res) {
+    const size_t i = todo[k];
+    const std::string dir = entry_dir(scenes[i]);
+    std::string err;
+    RunObservables r;
+    if (res.code != 0) {
+      err = "simulation failed (" + (res.code < 0 ? std::string("ended without a result") : "exit " + std::to_string(res.code)) +
+            ", log " + dir + "/run.log" + (res.note.empty() ? "" : ", " + res.note) + "): " + tail_of(dir + "/run.log");
+    } else {
+      try {
+        r = observe_run_dir(dir + "/run");
+        write_file_atomic(dir + "/observables.json", to_json(r).dump(1) + "\n");
+        if (!keep_) {
+          std::error_code ec;
+          fs::remove_all(dir + "/run/snapshots", ec);
         }
+      } catch (const std::exception& e) {
+        err = std::string("analysis of ") + dir + "/run failed: " + e.what();
       }
-      const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      std::lock_guard<std::mutex> l(mu);
-      if (!err.empty()) {
-        if (error.empty()) error = err;
-        continue;
-      }
-      out[i] = r;
-      ++done;
-      ++runs_;
-      seconds_per_run_ = seconds_per_run_ == 0 ? secs : 0.7 * seconds_per_run_ + 0.3 * secs;
-      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-      const double eta = (el / done) * (todo.size() - done);
-      std::fprintf(stderr, "gap: %s: %zu/%zu done (%zu cached), elapsed %.0f s, ETA %.0f s\n", what.c_str(), done,
-                   todo.size(), cached, el, eta);
     }
+    if (!err.empty()) {
+      if (error.empty()) error = err;
+      return;
+    }
+    out[i] = r;
+    ++done;
+    ++runs_;
+    seconds_per_run_ = seconds_per_run_ == 0 ? res.seconds : 0.7 * seconds_per_run_ + 0.3 * res.seconds;
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    const double eta = (el / done) * (todo.size() - done);
+    std::fprintf(stderr, "gap: %s: %zu/%zu done (%zu cached), elapsed %.0f s, ETA %.0f s\n", what.c_str(), done,
+                 todo.size(), cached, el, eta);
   };
-  std::vector<std::thread> th;
-  for (int j = 0; j < std::min<int>(jobs_, static_cast<int>(todo.size())); ++j) th.emplace_back(worker);
-  for (auto& t : th) t.join();
+  const bool all = sched_->run(tasks, ev);
+  if (!all && error.empty()) throw std::runtime_error("gap: " + what + ": the simulations did not all end");
   if (!error.empty()) throw std::runtime_error(error);
   return out;
 }

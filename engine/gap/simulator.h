@@ -2,8 +2,11 @@
 // responses and the CLI runs the real engine. A batch is a list of complete scenes (condition,
 // effect strength and seed already set); the simulator returns their observables in order.
 #pragma once
+#include <memory>
 #include <string>
 #include <vector>
+
+#include "engine/batch/scheduler.h"
 
 #include "engine/gap/observations.h"
 #include "engine/scene/scene.h"
@@ -19,13 +22,15 @@ class Simulator {
   virtual int runs_done() const { return 0; }
 };
 
-// The engine: each scene runs as `spreadlab run SCENE --out DIR --threads T` (a child process
-// of this executable, `jobs` at a time), then its analyses; results are cached in
-// cache_dir/<scene hash>/ (observables.json + the run directory), so re-runs are free.
-// Progress lines with an ETA go to stderr.
+// The engine: each scene runs as `spreadlab run SCENE --out DIR --threads T`, one task of the
+// scheduler (engine/batch: child processes of this executable, `jobs` at a time, by default;
+// or a Slurm job array), then its analyses; results are cached in cache_dir/<scene hash>/
+// (observables.json + the run directory), so re-runs are free. Progress lines with an ETA go
+// to stderr.
 class EngineSimulator : public Simulator {
  public:
-  EngineSimulator(std::string exe, std::string cache_dir, int jobs, int threads_per_run = 1, bool keep_runs = true);
+  EngineSimulator(std::string exe, std::string cache_dir, int jobs, int threads_per_run = 1, bool keep_runs = true,
+                  std::shared_ptr<batch::Scheduler> scheduler = nullptr);
   std::vector<RunObservables> run(const std::vector<scene::Scene>& scenes, const std::string& what) override;
   int runs_done() const override { return runs_; }
   // The cache folder of a scene (its hash over every key).
@@ -35,6 +40,7 @@ class EngineSimulator : public Simulator {
   std::string exe_, cache_;
   int jobs_, threads_;
   bool keep_;
+  std::shared_ptr<batch::Scheduler> sched_;
   int runs_ = 0;
   double seconds_per_run_ = 0;  // running mean, for the ETA
 };
