@@ -48,6 +48,16 @@ void SpreadingSession::start(const scene::ProgressFn& progress) {
   const scene::BedInfo bed = scene::make_bed(scene_, c_, *world_, progress);
   bed_ = {{"from_cache", bed.from_cache}, {"cache_path", bed.cache_path}, {"settle_time", bed.settle_time},
           {"settle_steps", bed.steps}, {"ke_per_clump", bed.ke_per_clump}, {"wall_seconds", bed.wall_seconds}};
+  begin_lift();
+}
+
+void SpreadingSession::begin_external(const nlohmann::json& bed_info) {
+  bed_ = bed_info;
+  if (!world_->ready()) world_->prepare();
+  begin_lift();
+}
+
+void SpreadingSession::begin_lift() {
   State& st = world_->state();
   if (!out_dir_.empty()) write_file_atomic(join(out_dir_, "heap_initial.csv"), heap_csv(world_->model(), st));
   st.blade.target_z_edge = c_.gap;
@@ -96,15 +106,36 @@ void SpreadingSession::step() {
   const Model& m = world_->model();
   if (st.time + 0.5 * m.stepping.dt >= next_snapshot_time_) write_snapshot();
   world_->step();
-  if (st.step % record_every_ == 0) {
-    flow_.sample(m, st);
-    profiles_.sample(m, st, c_);
-    const long w = static_cast<long>(std::floor((st.time - flow_.t_begin) / c_.flow_window));
-    if (w != last_wake_window_) {
-      wake_.sample(m, st, c_, wake_length_, wake_height_over_gap_ * st.blade.z_edge);
-      last_wake_window_ = w;
-    }
+  if (st.step % record_every_ == 0) sample();
+  advance_phase();
+}
+
+void SpreadingSession::observe() {
+  if (phase_ == Phase::Done) return;
+  const State& st = world_->state();
+  world_->invalidate();
+  if (st.time + 0.5 * world_->model().stepping.dt >= next_snapshot_time_) {
+    world_->prepare();  // sphere positions and contacts of the imported poses
+    write_snapshot();
   }
+  sample();
+  advance_phase();
+}
+
+void SpreadingSession::sample() {
+  State& st = world_->state();
+  const Model& m = world_->model();
+  flow_.sample(m, st);
+  profiles_.sample(m, st, c_);
+  const long w = static_cast<long>(std::floor((st.time - flow_.t_begin) / c_.flow_window));
+  if (w != last_wake_window_) {
+    wake_.sample(m, st, c_, wake_length_, wake_height_over_gap_ * st.blade.z_edge);
+    last_wake_window_ = w;
+  }
+}
+
+void SpreadingSession::advance_phase() {
+  State& st = world_->state();
   if (phase_ == Phase::Lift && st.blade.z_edge == st.blade.target_z_edge) {
     phase_ = Phase::Spread;
     st.blade.speed = speed_;

@@ -27,6 +27,14 @@ class SpreadingSession {
 
   // Makes (or loads from the cache) the settled bed and starts the lift.
   void start(const scene::ProgressFn& progress = {});
+  // A run computed by another code (spreadlab import lammps): the caller has added the bed's
+  // clumps to world() (blade down at its start, t = 0); begin_external() starts the lift as
+  // start() does, without making the bed. After writing each later state into world().state()
+  // (time, step, clump poses and velocities, blade), observe() records it as step() does after
+  // a step: a snapshot when due, every recorder, the phase changes. finish() as usual.
+  void begin_external(const nlohmann::json& bed_info);
+  void observe();
+
   // Continues from a checkpoint written by checkpoint(); InputError if it does not match.
   void resume(const std::string& checkpoint_path);
 
@@ -60,6 +68,9 @@ class SpreadingSession {
 
  private:
   void write_snapshot();
+  void begin_lift();     // after the bed: heap_initial.csv, the lift target, the flow recorder
+  void sample();         // the recorders on the current state
+  void advance_phase();  // lift -> spread -> done
 
   scene::Scene scene_;
   std::string out_dir_;
