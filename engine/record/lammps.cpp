@@ -57,8 +57,9 @@ void world_inertia(const Quat& q, const Vec3& I, double out[6]) {
 // One granular model line (pair_coeff or wall) for a spreadlab pair.
 std::string granular_model(const std::string& normal, const Material& mat, const contact::PairParams& p, double e_l,
                            double xgt, bool rolling, double kroll, double groll) {
-  std::string s = normal == "jkr" ? "jkr " + g(mat.E) + " " + g(e_l) + " " + g(mat.nu) + " " + g(p.gamma)
-                                  : "hertz/material " + g(mat.E) + " " + g(e_l) + " " + g(mat.nu);
+  std::string s = normal == "jkr" || normal == "dmt"
+                      ? normal + " " + g(mat.E) + " " + g(e_l) + " " + g(mat.nu) + " " + g(p.gamma)
+                      : "hertz/material " + g(mat.E) + " " + g(e_l) + " " + g(mat.nu);
   s += " damping tsuji tangential mindlin NULL " + g(xgt) + " " + g(p.mu);
   if (rolling) s += " rolling sds " + g(kroll) + " " + g(groll) + " " + g(p.mu_r);
   return s;
@@ -94,8 +95,10 @@ nlohmann::json export_lammps_deck(const scene::Scene& s, const std::string& dir,
   const double lift = s.num("blade.lift_speed");
   const int64_t lift_steps = static_cast<int64_t>(std::ceil(c.gap / (lift * dt) - 1e-9));
   const double t_lift = lift_steps * dt;
-  const int64_t steps = lift_steps + static_cast<int64_t>(std::ceil((c.x_end - c.x_start) / (c.U * dt))) + 1;
   const int dump_every = o.dump_every > 0 ? o.dump_every : std::max(1, static_cast<int>(std::floor(c.flow_window / dt)));
+  // run to the next body dump after the blade's front reaches x_end, so the last dump holds the end state
+  int64_t steps = lift_steps + static_cast<int64_t>(std::ceil((c.x_end - c.x_start) / (c.U * dt))) + 1;
+  steps = (steps + dump_every - 1) / dump_every * dump_every;
   const int snap_every = std::max(1, static_cast<int>(std::llround(c.snapshot_interval / dt)));
   const double W = c.width;
   const bool rolling = pp.mu_r > 0;
@@ -148,7 +151,10 @@ nlohmann::json export_lammps_deck(const scene::Scene& s, const std::string& dir,
     const Vec3 p = st.pos[k], v = st.vel[k], L = st.angmom[k];
     const double iy = std::floor(p.y / W);
     bodies += std::to_string(k + 1) + " " + g(t.mass) + " " + g(p.x) + " " + g(p.y - iy * W) + " " + g(p.z);
-    for (double x : I) bodies += " " + g(x);
+    for (double x : I) {
+      bodies += ' ';
+      bodies += g(x);
+    }
     bodies += " " + g(v.x) + " " + g(v.y) + " " + g(v.z) + " " + g(L.x) + " " + g(L.y) + " " + g(L.z) + " 0 " +
               std::to_string(static_cast<long>(iy)) + " 0\n";
   }
@@ -163,10 +169,15 @@ nlohmann::json export_lammps_deck(const scene::Scene& s, const std::string& dir,
 
   const double skin = m.stepping.skin > 0 ? m.stepping.skin : 0.4 * m.min_sphere_radius();
   const std::string pair_model = granular_model(normal, mat, pp, e_l, xgt, rolling, kroll, groll);
-  const std::string base_model = granular_model(normal, mat, pb, e_l, xgt, rolling, kroll, groll);
-  // The blade without JKR adhesion: LAMMPS 29Sep2021's jkr on a moving wall/gran/region turns the
-  // atom coordinates to NaN within a few hundred steps of the lift (hertz/material is stable).
-  const std::string blade_model = granular_model("hertz", mat, pbl, e_l, xgt, rolling, kroll, groll);
+  // Walls (base, ends, blade) with DMT adhesion instead of JKR: in LAMMPS 29Sep2021 the wall's
+  // JKR keeps a contact down to FixWallGran::pulloff_distance(), which takes the particle radius
+  // for R and cbrt(9 pi gamma R / 4E) (R, not R^2) for the pull-off contact radius; in SI units
+  // that range reaches past the turning point of the JKR overlap-radius relation, where its
+  // force is inf - inf = NaN (the "Non-numeric atom coords"). DMT (Hertz - 4 pi gamma R* while
+  // overlapping) has no negative-overlap branch and is stable.
+  const std::string wall_normal = normal == "jkr" ? "dmt" : normal;
+  const std::string base_model = granular_model(wall_normal, mat, pb, e_l, xgt, rolling, kroll, groll);
+  const std::string blade_model = granular_model(wall_normal, mat, pbl, e_l, xgt, rolling, kroll, groll);
   std::string in;
   in += "# LAMMPS deck of " + s.source() + ", written by `spreadlab export lammps` (docs/lammps.md).\n";
   in += "# Run: cd DIR && mpirun -np N lmp -in in.spreadlab   then: spreadlab import lammps DIR --scene SCENE --out RUNDIR\n";
@@ -178,18 +189,23 @@ nlohmann::json export_lammps_deck(const scene::Scene& s, const std::string& dir,
         "): alpha(e') sqrt(m* k_n) = EDEM's 2 sqrt(5/6) |beta(e)| sqrt(S_n m*),\n";
   in += "#    so the normal damping coefficient is the same function of overlap; tangential damping = " + g(xgt) +
         " x normal = sqrt(S_t/S_n)\n";
+  if (normal == "jkr")
+    in += "#  - walls (base, ends, blade): DMT (Hertz - 4 pi gamma R*, only while overlapping), not JKR: this LAMMPS's wall\n"
+          "#    JKR goes NaN in SI units (its pull-off range uses R instead of R^2); so the walls hold less than in spreadlab\n";
   in += "#  - JKR: LAMMPS's Coulomb limit uses |F_JKR + 2 F_pulloff|; bonds of the bed at negative overlap are not\n";
   in += "#    carried over (LAMMPS starts without contact history: tangential springs of the bed start at zero)\n";
-  in += "#  - base: a union of cylinder regions; LAMMPS takes the wall's curvature radius R_c, R* = r R_c/(r+R_c);\n";
+  in += "#  - base: the cylinders as regions (outside of each); LAMMPS takes the wall's curvature radius R_c, R* = r R_c/(r+R_c);\n";
   in += "#    spreadlab uses the geometric mean of the principal radii, sqrt(r R_c/(r+R_c) r)\n";
-  in += "#  - blade: a block region moving with the variables bx, bz (fix wall/gran/region); edges as in spreadlab;\n";
-  in += "#    hertz/material without JKR adhesion to the blade (jkr on this moving region blows up in LAMMPS 29Sep2021)\n";
+  in += "#  - blade: a block region moving with the variables bx, bz (fix wall/gran/region); edges as in spreadlab\n";
   in += "#  - rigid bodies: fix rigid/small (Richardson quaternion); spreadlab: velocity Verlet + its own rotation step;\n";
   in += "#    mass, centre of mass and inertia of the union from spreadlab (infile); gravity acts on the atoms, whose\n";
   in += "#    densities are scaled per clump to add up to the union's mass (a tiny gravity torque remains where the\n";
   in += "#    atoms' mass centre is not the union's)\n";
   if (rolling) in += "#  - rolling: sds with one constant k_roll = " + g(kroll) + " N m/rad; spreadlab's epsd scales it per contact\n";
   in += "units si\natom_style sphere\natom_modify map array\nboundary f p fm\nnewton off\n";
+  in += "# ranks split along y (periodic, uniform): the load stays balanced while the heap moves along x. For a\n";
+  in += "# large plate, e.g. `processors * * 1` with `fix balance ... shift x ...`\n";
+  in += "processors 1 * 1\n";
   in += "comm_modify vel yes cutoff " + g(2 * bmax + 2 * rmax + skin) + "\n";
   in += "fix prop all property/atom mol ghost yes\n";
   in += "read_data data.spreadlab fix prop NULL Molecules\n";
@@ -201,14 +217,18 @@ nlohmann::json export_lammps_deck(const scene::Scene& s, const std::string& dir,
   in += "group clumps type 1\ngroup free type 2\n";
   in += "fix bodies clumps rigid/small molecule infile bodies.spreadlab\n";
   if (n_single) in += "fix free free nve/sphere\n";
-  in += "# the rough base: cylinders along y, diameter " + g(2 * m.base.radius) + " m, tops at z = 0\n";
+  in += "# the rough base: cylinders along y, diameter " + g(2 * m.base.radius) + " m, tops at z = 0. The space above them\n";
+  in += "# is the intersection of the cylinders' outsides, not `union ... side out`: LAMMPS's RegUnion::surface_exterior\n";
+  in += "# (this version) overwrites each contact's distance r with its varflag (0), so every base contact is at r = 0.\n";
+  in += "# Cost: one contact test per atom per cylinder (~85 % of this deck's run time at 24 cylinders); dynamic groups\n";
+  in += "# per band of cylinders would cut it, but wall/gran/region refuses dynamic groups.\n";
   std::string names;
   for (int k = 0; k < m.base.count; ++k) {
     in += "region c" + std::to_string(k) + " cylinder y " + g(m.base.x_first + k * m.base.pitch) + " " + g(m.base.z_axis) +
-          " " + g(m.base.radius) + " EDGE EDGE\n";
+          " " + g(m.base.radius) + " EDGE EDGE side out\n";
     names += " c" + std::to_string(k);
   }
-  in += "region base union " + std::to_string(m.base.count) + names + " side out\n";
+  in += "region base intersect " + std::to_string(m.base.count) + names + "\n";
   in += "fix base all wall/gran/region granular " + base_model + " region base\n";
   in += "fix ends all wall/gran granular " + base_model + " xplane 0.0 " + g(c.length) + "\n";
   in += "# the blade: lift at " + g(lift) + " m/s to the gap " + g(c.gap) + " m (" + std::to_string(lift_steps) +
