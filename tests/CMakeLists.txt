@@ -1,10 +1,11 @@
 # Tests mirror the source folders: tests/<folder>/ holds the tests of engine/<folder>/ (or
 # render/, app/). Each sub-folder adds one GoogleTest executable registered with CTest.
 # cli: the bad-input / interruption battery against the real executable (label `cli`).
+# lammps: the LAMMPS export/run/import round trip against the real lmp (label `lammps`).
 # fuzz: libFuzzer targets (clang only), built when SPREADLAB_FUZZ is ON.
 include(GoogleTest)
 option(SPREADLAB_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
-foreach(sub util analysis contact core scene record gap render render_engine app cli cluster fuzz)
+foreach(sub util analysis contact core scene record gap render render_engine app cli cluster lammps fuzz)
   if(sub STREQUAL "render" AND NOT TARGET spreadlab_render)
     continue()  # SPREADLAB_RENDER=OFF: no renderer to test
   endif()
