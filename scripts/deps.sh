@@ -9,7 +9,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   ffmpeg gnuplot-nox xvfb xauth
   munge slurm-wlm             # tests/cluster: a single-node Slurm cluster (sweep --scheduler slurm)
-  lammps openmpi-bin          # tests/cluster: spreadlab export/import lammps, mpirun -np 2 lmp
+  lammps openmpi-bin          # tests/lammps: spreadlab export/import lammps, mpirun -np 2 lmp
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -1,8 +1,8 @@
 # Beyond one machine (issue 11): the Slurm scheduler against a real single-node Slurm cluster
 # that CTest starts and stops (fixture `slurm`: slurm_up.sh / slurm_down.sh, as root, from
-# Debian's munge + slurm-wlm), and the LAMMPS export/import round trip (lammps + openmpi).
-# Without root or the packages these tests fail; SPREADLAB_SKIP_SLURM=1 / SPREADLAB_SKIP_LAMMPS=1
-# turn that into a skip (exit 77). Label `cluster`.
+# Debian's munge + slurm-wlm); the LAMMPS round trip is in tests/lammps (label `lammps`).
+# Without root or the packages these tests fail; SPREADLAB_SKIP_SLURM=1 turns that into a skip
+# (exit 77). Label `cluster`.
 set(SLURM_DIR ${CMAKE_BINARY_DIR}/tests/cluster/slurm)
 add_test(NAME cluster_slurm_up COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_up.sh ${SLURM_DIR})
 add_test(NAME cluster_slurm_down COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_down.sh ${SLURM_DIR})
