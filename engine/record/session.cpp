@@ -244,6 +244,7 @@ nlohmann::json SpreadingSession::finish(double wall_session, int64_t steps_sessi
       wall > 0 ? static_cast<double>(st.n_spheres()) * static_cast<double>(steps) / wall : 0.0;
   s["threads"] = omp_get_max_threads();
   s["state_hash"] = hash_hex(state_hash(st));
+  s["commit"] = SPREADLAB_GIT_COMMIT;  // the source the run was built from (CMakeLists.txt)
   s["D"] = c_.D;
   s["gap_over_D"] = c_.gap / c_.D;
   s["speed"] = c_.U;
