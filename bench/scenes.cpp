@@ -186,7 +186,10 @@ BenchWorld make_bench_world(const std::string& name, const std::string& cache_di
         read_state(data, pos, st, out.cache_path);
         if (st.n_clumps() == static_cast<size_t>(sp.kind == Spec::Spheres ? sp.n : sp.n)) {
           out.world->state() = std::move(st);
-          out.world->prepare();
+          // the state holds the forces of its positions: recomputing them (prepare) would
+          // warm-start the JKR roots from other values and change the last bits, so that a
+          // cached bed would step differently from the freshly settled one
+          out.world->set_ready();
           out.from_cache = true;
           return out;
         }

@@ -20,9 +20,10 @@ DIR=${SANITIZE_BUILD_DIR:-build-asan}
 EXCLUDE=${SANITIZE_EXCLUDE_LABEL:-slow|cluster|lammps}
 EXCLUDE_REGEX=${SANITIZE_EXCLUDE_REGEX:-ElasticFrictionlessGasOf1000Spheres}
 t0=$SECONDS
-# -Og -g1: a third of the compile time of -O2 -g under ASan+UBSan (cmd_gap.cpp: 20 s vs 53 s of
-# CPU), line numbers in the reports, asserts on (no NDEBUG); no renderer, no bench executables.
-cmake -S . -B "$DIR" -DCMAKE_BUILD_TYPE=Sanitize -DCMAKE_CXX_FLAGS_SANITIZE="-Og -g1" \
+# -Og: a third of the compile time of -O2 -g under ASan+UBSan (cmd_gap.cpp: 18 s vs 53 s of
+# CPU; -g1 would add 20 %: reports name functions, not lines), asserts on (no NDEBUG); no
+# renderer, no bench executables.
+cmake -S . -B "$DIR" -DCMAKE_BUILD_TYPE=Sanitize -DCMAKE_CXX_FLAGS_SANITIZE="-Og" \
   -DSPREADLAB_SANITIZE=ON -DSPREADLAB_RENDER=OFF -DSPREADLAB_BENCH_TOOLS=OFF \
   -DSPREADLAB_FUZZ=ON >"$DIR.configure.log" 2>&1 || { cat "$DIR.configure.log"; exit 1; }
 cmake --build "$DIR" -j"$JOBS"

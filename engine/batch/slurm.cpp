@@ -78,7 +78,10 @@ std::string task_script(const Task& t, const std::string& rc_file) {
     s += "[ -e " + shell_quote(t.resume_if_exists) + " ] && resume=(--resume)\n";
   for (size_t c = 0; c < t.commands.size(); ++c) {
     std::string line;
-    for (const auto& a : t.commands[c]) line += (line.empty() ? "" : " ") + shell_quote(a);
+    for (const auto& a : t.commands[c]) {  // appends, not "a" + b: GCC 12's -Wrestrict false positive
+      if (!line.empty()) line += ' ';
+      line += shell_quote(a);
+    }
     if (c == 0) line += " \"${resume[@]}\"";
     s += line + " </dev/null || finish $? " + std::to_string(c) + "\n";
   }
@@ -180,12 +183,20 @@ bool SlurmScheduler::run(const std::vector<Task>& tasks, const Events& ev) {
       if (opt_.max_running > 0) cmd += "%" + std::to_string(opt_.max_running);
       cmd += " --job-name=" + shell_quote(opt_.job_name) + " --cpus-per-task=" + std::to_string(opt_.cpus_per_task);
       cmd += " --output=" + shell_quote(work + "/out/%A_%a.out") + " --chdir=" + shell_quote(fs::current_path().string());
-      if (!opt_.partition.empty()) cmd += " --partition=" + shell_quote(opt_.partition);
-      if (!opt_.time_limit.empty()) cmd += " --time=" + shell_quote(opt_.time_limit);
-      if (!opt_.account.empty()) cmd += " --account=" + shell_quote(opt_.account);
-      if (!opt_.qos.empty()) cmd += " --qos=" + shell_quote(opt_.qos);
-      for (const auto& a : opt_.sbatch_args) cmd += " " + shell_quote(a);
-      cmd += " " + shell_quote(work + "/array.sh") + " " + shell_quote(list_path);
+      // appends, not " x" + y: GCC 12 warns -Wrestrict (a false positive) on that form
+      auto arg = [&cmd](const char* flag, const std::string& v) {
+        cmd += flag;
+        cmd += shell_quote(v);
+      };
+      if (!opt_.partition.empty()) arg(" --partition=", opt_.partition);
+      if (!opt_.time_limit.empty()) arg(" --time=", opt_.time_limit);
+      if (!opt_.account.empty()) arg(" --account=", opt_.account);
+      if (!opt_.qos.empty()) arg(" --qos=", opt_.qos);
+      for (const auto& a : opt_.sbatch_args) arg(" ", a);
+      cmd += ' ';
+      cmd += shell_quote(work + "/array.sh");
+      cmd += ' ';
+      cmd += shell_quote(list_path);
       std::string out;
       const int rc = capture(cmd, out);
       out = trim(out);
