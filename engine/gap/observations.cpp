@@ -96,8 +96,15 @@ Observations parse_observations(const nlohmann::json& j, const std::string& name
     if (info->profile && !ob.at_over_D)
       throw InputError(where + ": a profile observable needs \"at_over_D\"");
     double n = 0;
-    if (number("n", false, n)) ob.n = static_cast<int>(n);
-    number("spread", false, ob.spread);
+    if (number("n", false, n)) {
+      // checked before the cast: a double outside int's range converts to int undefinedly
+      // (found by fuzz_observations: "n": 3.2e10)
+      if (!(n >= 1 && n <= 1e6 && n == std::floor(n)))
+        throw InputError(where + ": \"n\" (replicates) must be a whole number from 1 to 1e6, not " + fmt(n));
+      ob.n = static_cast<int>(n);
+    }
+    if (number("spread", false, ob.spread) && ob.spread < 0)
+      throw InputError(where + ": \"spread\" (standard deviation) is negative (" + fmt(ob.spread) + ")");
     if (!seen.insert(ob.key()).second) throw InputError(where + ": duplicate of an earlier point " + ob.key());
     o.items.push_back(ob);
   }

@@ -35,7 +35,9 @@ foreach(name ${FUZZ_NAMES})
   set(tgt fuzz_${name})
   if(FUZZ_LIBFUZZER)
     add_executable(${tgt} fuzz_${name}.cpp ${abs_srcs})
-    target_compile_options(${tgt} PRIVATE -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer -g)
+    # -fno-sanitize-recover: undefined behaviour is a crash the fuzzer keeps, not a log line
+    target_compile_options(${tgt} PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
+                           -fno-omit-frame-pointer -g)
     target_link_options(${tgt} PRIVATE -fsanitize=fuzzer,address,undefined)
     set(replay_args -runs=0 ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
   else()

@@ -56,6 +56,20 @@ TEST(Observations, MissingZeroOrNegativeSigmaAndMissingConditionsAreErrors) {
   EXPECT_NE(error_of(one(d)).find("duplicate"), std::string::npos);
 }
 
+// Regression (fuzz_observations, UBSan): "n" beyond int's range was cast to int undefinedly.
+TEST(Observations, ReplicateCountMustBeAWholeNumberInRangeAndSpreadNonNegative) {
+  json e = {{"observable", "layer_solid_fraction"}, {"gap_over_D", 1.5}, {"speed", 0.08}, {"value", 0.8}, {"sigma", 0.01}};
+  for (double bad : {3.21475e10, -2.0, 0.0, 2.5, 1e300}) {
+    e["n"] = bad;
+    EXPECT_NE(error_of(one(e)).find("\"n\" (replicates) must be a whole number"), std::string::npos) << bad;
+  }
+  e["n"] = 3;
+  e["spread"] = -0.1;
+  EXPECT_NE(error_of(one(e)).find("\"spread\""), std::string::npos);
+  e["spread"] = 0.02;
+  EXPECT_EQ(error_of(one(e)), "");
+}
+
 TEST(Observations, WriteThenReadGivesTheSamePointsAndBadJsonNamesTheFile) {
   const std::string dir = ::testing::TempDir() + "/gap_obs";
   std::filesystem::create_directories(dir);
