@@ -134,6 +134,19 @@ struct ProgressLine {
   }
 };
 
+// The patch map and overlay of a run directory's layer.csv into the result; a layer the
+// analysis rejects leaves them out with one line (frames and movie are still written).
+void add_patch_images(RenderResult& res, const std::string& run_dir, const RenderJob& job,
+                      HeadlessRenderer& renderer, const record::Snapshot& last) {
+  try {
+    const PatchImages pi = write_patch_images(run_dir, job.out, renderer, last, job.render);
+    res.patch_map = pi.map;
+    res.patch_overlay = pi.overlay;
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "render: no patch maps: %s\n", e.what());
+  }
+}
+
 }  // namespace
 
 RenderResult render_scene(const scene::Scene& sc, const RenderJob& job) {
@@ -201,15 +214,7 @@ RenderResult render_scene(const scene::Scene& sc, const RenderJob& job) {
   if (job.write_run) {
     const double wall = std::chrono::duration<double>(Clock::now() - wall0).count();
     session.finish(wall, steps);
-    if (job.patches) {
-      try {
-        const PatchImages pi = write_patch_images(session.out_dir(), job.out, *renderer, session.snapshot(), job.render);
-        res.patch_map = pi.map;
-        res.patch_overlay = pi.overlay;
-      } catch (const InputError& e) {
-        std::fprintf(stderr, "render: no patch maps: %s\n", e.what());
-      }
-    }
+    if (job.patches) add_patch_images(res, session.out_dir(), job, *renderer, session.snapshot());
   }
   res.frames = out.frames();
   res.movie = out.movie();
@@ -323,15 +328,7 @@ RenderResult render_run_dir(const std::string& run_dir, const RenderJob& job) {
     write_file_atomic(res.jam_index, index.dump(2) + "\n");
   }
 
-  if (job.patches && fs::exists(fs::path(run_dir) / "layer.csv")) {
-    try {
-      const PatchImages pi = write_patch_images(run_dir, job.out, *renderer, last, job.render);
-      res.patch_map = pi.map;
-      res.patch_overlay = pi.overlay;
-    } catch (const InputError& e) {
-      std::fprintf(stderr, "render: no patch maps: %s\n", e.what());
-    }
-  }
+  if (job.patches && fs::exists(fs::path(run_dir) / "layer.csv")) add_patch_images(res, run_dir, job, *renderer, last);
   res.frames = out.frames();
   res.movie = out.movie();
   res.draw_ms_mean = out.mean_ms();
