@@ -41,7 +41,10 @@ void add_run(CLI::App& app) {
     o.stop_after_steps = args->stop_after;
     const record::RunResult r = record::run_spreading(sc, o);
     if (r.interrupted) {
-      std::fprintf(stderr, "run interrupted; state hash %s\n", r.summary["state_hash"].get<std::string>().c_str());
+      if (r.summary.contains("state_hash"))
+        std::fprintf(stderr, "run interrupted; state hash %s\n", r.summary["state_hash"].get<std::string>().c_str());
+      else
+        std::fprintf(stderr, "run interrupted while pouring the bed\n");
       throw CLI::RuntimeError(3);
     }
     const auto& s = r.summary;

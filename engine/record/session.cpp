@@ -44,11 +44,20 @@ SpreadingSession::SpreadingSession(const scene::Scene& sc, std::string out_dir)
 
 std::string SpreadingSession::checkpoint_path() const { return join(out_dir_, "checkpoint.bin"); }
 
-void SpreadingSession::start(const scene::ProgressFn& progress) {
-  const scene::BedInfo bed = scene::make_bed(scene_, c_, *world_, progress);
+bool SpreadingSession::start(const scene::ProgressFn& progress) {
+  scene::BedOptions options;
+  options.progress = progress;
+  return start(options);
+}
+
+bool SpreadingSession::start(const scene::BedOptions& options) {
+  const scene::BedInfo bed = scene::make_bed(scene_, c_, *world_, options);
+  if (bed.interrupted) return false;
   bed_ = {{"from_cache", bed.from_cache}, {"cache_path", bed.cache_path}, {"settle_time", bed.settle_time},
-          {"settle_steps", bed.steps}, {"ke_per_clump", bed.ke_per_clump}, {"wall_seconds", bed.wall_seconds}};
+          {"settle_steps", bed.steps}, {"ke_per_clump", bed.ke_per_clump}, {"wall_seconds", bed.wall_seconds},
+          {"resumed_pour", bed.resumed}};
   begin_lift();
+  return true;
 }
 
 void SpreadingSession::begin_external(const nlohmann::json& bed_info) {

@@ -25,8 +25,11 @@ class SpreadingSession {
   // Builds the powder, the model and the world (no clumps yet). out_dir "" = write nothing.
   SpreadingSession(const scene::Scene& scene, std::string out_dir);
 
-  // Makes (or loads from the cache) the settled bed and starts the lift.
-  void start(const scene::ProgressFn& progress = {});
+  // Makes (or loads from the cache) the settled bed and starts the lift. With options.stop or
+  // a checkpoint interval the pour saves itself (scene::make_bed); false: it was stopped there
+  // and the lift has not begun (start again, in this or a later process, to continue the pour).
+  bool start(const scene::ProgressFn& progress = {});
+  bool start(const scene::BedOptions& options);
   // A run computed by another code (spreadlab import lammps): the caller has added the bed's
   // clumps to world() (blade down at its start, t = 0); begin_external() starts the lift as
   // start() does, without making the bed. After writing each later state into world().state()

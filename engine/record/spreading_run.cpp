@@ -66,16 +66,32 @@ RunResult run_spreading(const scene::Scene& sc, const RunOptions& opts) {
   Progress prog;
   prog.tty = ::isatty(2) != 0;
   prog.enabled = opts.progress;
-  if (opts.resume) {
+  const double ckpt_interval = sc.num("output.checkpoint_minutes") * 60.0;
+  // --resume of a run stopped while pouring: there is no run checkpoint yet, the pour continues
+  const bool pour_saved = std::filesystem::exists(scene::bed_partial_path(sc));
+  if (opts.resume && (std::filesystem::exists(session.checkpoint_path()) || !pour_saved)) {
     session.resume(session.checkpoint_path());
     if (opts.progress)
       std::fprintf(stderr, "resuming at step %lld (t = %.6g s)\n",
                    static_cast<long long>(session.world().state().step), session.world().state().time);
   } else {
-    session.start([&](const std::string& ph, double f) { prog.show(ph, f, -1); });
+    scene::BedOptions bed;
+    bed.progress = [&](const std::string& ph, double f) { prog.show(ph, f, -1); };
+    bed.checkpoint_seconds = ckpt_interval;
+    bed.stop = [&] { return stop_requested(); };
+    if (pour_saved && opts.progress)
+      std::fprintf(stderr, "continuing the pour saved in %s\n", scene::bed_partial_path(sc).c_str());
+    if (!session.start(bed)) {
+      if (opts.progress)
+        std::fprintf(stderr, "\ninterrupted while pouring the bed: saved to %s; the same command (or --resume) "
+                     "continues it\n", scene::bed_partial_path(sc).c_str());
+      RunResult result;
+      result.interrupted = true;
+      result.summary = {{"interrupted", true}, {"phase", "pour"}, {"pour_saved", scene::bed_partial_path(sc)}};
+      return result;
+    }
   }
 
-  const double ckpt_interval = sc.num("output.checkpoint_minutes") * 60.0;
 
   const auto t_wall0 = std::chrono::steady_clock::now();
   auto last_ckpt = t_wall0;

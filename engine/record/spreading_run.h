@@ -2,8 +2,9 @@
 //   bed (cache or pour + settle) -> lift the blade to the gap -> move at U until the layer is
 //   laid -> layer.csv, heap.csv, flow.csv, wake.csv, profile_*.csv, snapshots/, summary.json.
 // Checkpoints every output.checkpoint_minutes of wall time and on SIGINT/SIGTERM; --resume
-// continues from RUNDIR/checkpoint.bin to the bit-identical final state. Every file is
-// written atomically.
+// continues from RUNDIR/checkpoint.bin to the bit-identical final state. The pour checkpoints
+// itself the same way (scene::make_bed: the bed cache's .partial file), and the same command
+// continues it. Every file is written atomically.
 #pragma once
 #include <cstdint>
 #include <functional>

@@ -8,7 +8,8 @@
 # left on device", and no temporary file left behind.
 # Runs (a tiny ci.toml case, ~10 s): SIGTERM -> checkpoint, exit 3; --resume -> the same
 # state_hash as an uninterrupted run; SIGKILL after a checkpoint -> --resume from that
-# checkpoint, same state_hash, and every file of the run directory readable (analyze works).
+# checkpoint, same state_hash, and every file of the run directory readable (analyze works);
+# SIGTERM while pouring -> the pour saved, exit 3; the same command continues it, same hash.
 # Environment: SPREADLAB_CACHE (bed cache; default a folder under the work dir),
 # CLI_SKIP_RUNS=1 skips the run part, CLI_KEEP=1 keeps the work dir.
 set -u
@@ -205,6 +206,30 @@ if [ "${CLI_SKIP_RUNS:-0}" != 1 ]; then
   else
     wait $PID
     bad "SIGTERM: run reached its first checkpoint" "$(tail -3 term.log | tr '\n' '|')"
+  fi
+
+  # SIGTERM while pouring (the bed not cached): the pour is saved (exit 3), and the same
+  # command continues it to the uninterrupted run's state hash.
+  "$EXE" run "$CI" "${TINY[@]}" --set bed.cache=false --out pour >pour.log 2>&1 &
+  PID=$!
+  i=0
+  while [ $i -lt 1200 ] && kill -0 $PID 2>/dev/null && ! ls "$SPREADLAB_CACHE"/beds/*.partial >/dev/null 2>&1; do
+    sleep 0.1
+    i=$((i + 1))
+  done
+  kill -TERM $PID 2>/dev/null
+  wait $PID
+  rc=$?
+  if [ $rc = 3 ] && ls "$SPREADLAB_CACHE"/beds/*.partial >/dev/null 2>&1 && grep -q "interrupted while pouring" pour.log; then
+    ok "SIGTERM while pouring: exit 3, the pour saved"
+    if "$EXE" run "$CI" "${TINY[@]}" --set bed.cache=false --out pour >pour2.log 2>&1 && grep -q "continuing the pour" pour2.log &&
+       [ "$(hash_of pour)" = "$H" ] && ! ls "$SPREADLAB_CACHE"/beds/*.partial >/dev/null 2>&1; then
+      ok "pour continued: same state hash as uninterrupted ($H), partial removed"
+    else
+      bad "pour continued: same state hash" "$(hash_of pour) vs $H; $(tail -2 pour2.log | tr '\n' '|')"
+    fi
+  else
+    bad "SIGTERM while pouring: exit 3, pour saved" "exit $rc; $(tail -2 pour.log | tr '\n' '|')"
   fi
 
   # SIGKILL after a periodic checkpoint: no signal handler runs.

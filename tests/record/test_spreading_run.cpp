@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -140,4 +141,54 @@ TEST(SpreadingRun, StoppedAndResumedRunEndsBitIdentical) {
   other.set("blade.speed=0.1");
   run(s, "other", 1000);
   EXPECT_THROW(run(other, "other", -1, true), InputError);
+}
+
+// A pour stopped twice (in the soft pre-settle, then in the relaxation at full stiffness) and
+// continued each time by a new session reaches the bed of an uninterrupted pour bit for bit,
+// on another thread count, and removes its partial file at the end.
+TEST(SpreadingBed, PourStoppedTwiceAndContinuedGivesTheSameBed) {
+  omp_set_num_threads(1);
+  scene::Scene s = tiny_scene();
+  s.set("bed.cache=false");  // every session pours (or continues the saved pour)
+  s.set("powder.clumps=100");
+  s.set("bed.heap_length_over_D=6");
+  s.set("bed.settle_relax_time=0.004");
+  s.set("bed.cache_dir=" + tmp_dir("pour").string());
+  const std::string partial = scene::bed_partial_path(s);
+  // the uninterrupted pour, counting the stop polls of each phase
+  std::string phase;
+  int soft_polls = 0, relax_polls = 0;
+  scene::BedOptions count;
+  count.progress = [&](const std::string& ph, double) { phase = ph; };
+  count.stop = [&] {
+    ++(phase == "settling" ? relax_polls : soft_polls);
+    return false;
+  };
+  record::SpreadingSession full(s, "");
+  ASSERT_TRUE(full.start(count));
+  const std::string want = hash_hex(state_hash(full.world().state()));
+  ASSERT_GE(soft_polls, 2);
+  ASSERT_GE(relax_polls, 2);
+  EXPECT_FALSE(fs::exists(partial));
+
+  auto stop_at = [&](const std::string& in_phase, int nth) {
+    auto polls = std::make_shared<int>(0);
+    auto now = std::make_shared<std::string>();
+    scene::BedOptions o;
+    o.progress = [now](const std::string& ph, double) { *now = ph; };
+    o.stop = [=] { return *now == in_phase && ++*polls == nth; };
+    return o;
+  };
+  record::SpreadingSession first(s, "");
+  EXPECT_FALSE(first.start(stop_at("pouring (soft)", soft_polls / 2)));
+  ASSERT_TRUE(fs::exists(partial));
+  omp_set_num_threads(2);
+  record::SpreadingSession second(s, "");
+  EXPECT_FALSE(second.start(stop_at("settling", 1)));
+  ASSERT_TRUE(fs::exists(partial));
+  record::SpreadingSession third(s, "");
+  ASSERT_TRUE(third.start());
+  EXPECT_EQ(hash_hex(state_hash(third.world().state())), want);
+  EXPECT_FALSE(fs::exists(partial));
+  omp_set_num_threads(1);
 }
