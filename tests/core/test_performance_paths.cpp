@@ -15,6 +15,7 @@
 #include "engine/contact/registry.h"
 #include "engine/core/hash.h"
 #include "engine/core/world.h"
+#include "small_packing.h"
 
 using namespace spreadlab;
 
@@ -22,35 +23,15 @@ namespace {
 
 uint64_t settle(int threads, int steps, bool rolling) {
   omp_set_num_threads(threads);
-  Model m;
-  Material mat;
-  mat.gamma = 1.4e-3;
-  mat.friction = 0.5;
-  mat.rolling_friction = rolling ? 0.1 : 0.0;
-  m.materials.push_back(mat);
-  m.law = contact::make_law({"jkr", "viscoelastic_e", "mindlin", rolling ? "epsd" : "none", {}});
-  m.stepping.parallel_min_spheres = 0;
-  ClumpType a, b;
-  a.shape = make_clump_template({{{0, 0, 0}, 9e-6}});
-  b.shape = make_clump_template({{{-4e-6, 0, 0}, 8e-6}, {{5e-6, 1e-6, 0}, 7e-6}});
-  m.types = {a, b};
-  const double a0 = 24e-6, L = 8 * a0;
-  m.domain.periodic_y = true;
-  m.domain.width = L;
-  m.planes.push_back({{0, 0, 0}, {0, 0, 1}, 0});
-  m.planes.push_back({{0, 0, 0}, {1, 0, 0}, 0});
-  m.planes.push_back({{L, 0, 0}, {-1, 0, 0}, 0});
-  m.stepping.dt = 0.25 * rayleigh_time(7e-6, mat);
-  World w(std::move(m));
-  std::mt19937_64 rng(11);
-  auto uni = [&]() { return static_cast<double>(rng() >> 11) * 0x1.0p-53 - 0.5; };
-  for (int ix = 0; ix < 8; ++ix)
-    for (int iy = 0; iy < 8; ++iy)
-      for (int iz = 0; iz < 5; ++iz)
-        w.add_clump(static_cast<int>(rng() % 2),
-                    {(ix + 0.5) * a0 + 2e-6 * uni(), (iy + 0.5) * a0 + 2e-6 * uni(), 12e-6 + iz * a0},
-                    normalized(Quat{uni(), uni(), uni(), uni()}), {uni(), uni(), -0.5 + 0.5 * uni()},
-                    {1e4 * uni(), 1e4 * uni(), 0});
+  test::PackingSpec spec;
+  spec.seed = 11;
+  spec.spacing = 24e-6;
+  spec.layers = 5;
+  spec.shapes = {{{{0, 0, 0}, 9e-6}}, {{{-4e-6, 0, 0}, 8e-6}, {{5e-6, 1e-6, 0}, 7e-6}}};
+  spec.rolling = rolling;
+  spec.parallel_min_spheres = 0;  // so that 2 threads really split the small packing
+  const std::unique_ptr<World> packing = test::small_packing(spec);
+  World& w = *packing;
   w.run(steps);
   omp_set_num_threads(1);
   return state_hash(w.state());
