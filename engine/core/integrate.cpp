@@ -9,15 +9,15 @@ namespace spreadlab {
 
 namespace {
 
-inline Vec3 omega_of(const Quat& q, const Vec3& L, const Vec3& I) {
-  if (I.x == I.y && I.y == I.z) return (1.0 / I.x) * L;  // isotropic: no rotation needed
+inline Vec3 omega_of(const Quat& q, const Vec3& L, const ClumpType& t) {
+  if (t.isotropic) return t.inv_inertia.x * L;  // no rotation needed
   const Vec3 lb = rotate_inv(q, L);
-  return rotate(q, Vec3{lb.x / I.x, lb.y / I.y, lb.z / I.z});
+  return rotate(q, Vec3{lb.x * t.inv_inertia.x, lb.y * t.inv_inertia.y, lb.z * t.inv_inertia.z});
 }
 
 // Exact free rotation about body axis `axis` for time h, given body-frame momentum lb.
-inline void rotate_about(int axis, double h, const Vec3& I, Quat& q, Vec3& lb) {
-  const double w = (axis == 0 ? lb.x / I.x : axis == 1 ? lb.y / I.y : lb.z / I.z);
+inline void rotate_about(int axis, double h, const Vec3& inv_I, Quat& q, Vec3& lb) {
+  const double w = (axis == 0 ? lb.x * inv_I.x : axis == 1 ? lb.y * inv_I.y : lb.z * inv_I.z);
   const double ang = w * h;
   double s, c;
   sin_cos(ang, s, c);
@@ -46,14 +46,14 @@ void update_omega(const Model& m, State& s) {
   const size_t nc = s.n_clumps();
 #pragma omp parallel for schedule(static)
   for (size_t c = 0; c < nc; ++c)
-    s.omega[c] = omega_of(s.quat[c], s.angmom[c], m.types[static_cast<size_t>(s.clump_type[c])].inertia);
+    s.omega[c] = omega_of(s.quat[c], s.angmom[c], m.types[static_cast<size_t>(s.clump_type[c])]);
 }
 
 void first_half_clump(const Model& m, State& s, size_t c) {
   const double dt = m.stepping.dt, h = 0.5 * dt;
   const double width = m.domain.periodic_y ? m.domain.width : 0.0;
   const ClumpType& t = m.types[static_cast<size_t>(s.clump_type[c])];
-  s.vel[c] += (h / t.mass) * s.force[c];
+  s.vel[c] += (h * t.inv_mass) * s.force[c];
   s.angmom[c] += h * s.torque[c];
   Vec3 p = s.pos[c] + dt * s.vel[c];
   if (width > 0) {
@@ -61,31 +61,29 @@ void first_half_clump(const Model& m, State& s, size_t c) {
     else if (p.y >= width) p.y -= width;
   }
   s.pos[c] = p;
-  const Vec3& I = t.inertia;
   Quat q = s.quat[c];
-  if (I.x == I.y && I.y == I.z) {  // isotropic: one exact rotation about omega
-    const Vec3 w = (1.0 / I.x) * s.angmom[c];
-    const double wn = norm(w);
-    if (wn > 0) q = axis_angle((1.0 / wn) * w, wn * dt) * q;
+  if (t.isotropic) {  // one exact rotation about omega
+    q = rotation_by(t.inv_inertia.x * s.angmom[c], dt) * q;
   } else {
+    const Vec3& inv_I = t.inv_inertia;
     Vec3 lb = rotate_inv(q, s.angmom[c]);
-    rotate_about(0, h, I, q, lb);
-    rotate_about(1, h, I, q, lb);
-    rotate_about(2, dt, I, q, lb);
-    rotate_about(1, h, I, q, lb);
-    rotate_about(0, h, I, q, lb);
+    rotate_about(0, h, inv_I, q, lb);
+    rotate_about(1, h, inv_I, q, lb);
+    rotate_about(2, dt, inv_I, q, lb);
+    rotate_about(1, h, inv_I, q, lb);
+    rotate_about(0, h, inv_I, q, lb);
   }
-  q = normalized(q);
+  q = renormalized(q);
   s.quat[c] = q;
-  s.omega[c] = omega_of(q, s.angmom[c], I);
+  s.omega[c] = omega_of(q, s.angmom[c], t);
 }
 
 void second_half_clump(const Model& m, State& s, size_t c) {
   const double h = 0.5 * m.stepping.dt;
   const ClumpType& t = m.types[static_cast<size_t>(s.clump_type[c])];
-  s.vel[c] += (h / t.mass) * s.force[c];
+  s.vel[c] += (h * t.inv_mass) * s.force[c];
   s.angmom[c] += h * s.torque[c];
-  s.omega[c] = omega_of(s.quat[c], s.angmom[c], t.inertia);
+  s.omega[c] = omega_of(s.quat[c], s.angmom[c], t);
 }
 
 void spheres_clump(const Model& m, State& s, size_t c) {

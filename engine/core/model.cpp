@@ -83,6 +83,9 @@ void Model::finalize() {
     const double rho = materials[static_cast<size_t>(t.material)].rho;
     t.mass = rho * t.shape.volume;
     t.inertia = principal_inertia(t.shape, rho);
+    t.inv_mass = 1.0 / t.mass;
+    t.inv_inertia = {1.0 / t.inertia.x, 1.0 / t.inertia.y, 1.0 / t.inertia.z};
+    t.isotropic = t.inertia.x == t.inertia.y && t.inertia.y == t.inertia.z;
   }
   // the largest separation at which any law part still acts (JKR bond, liquid bridge)
   interaction_range = 0;

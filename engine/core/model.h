@@ -29,6 +29,10 @@ struct ClumpType {
   int material = 0;
   double mass = 0;           // kg
   Vec3 inertia;              // kg m^2, principal moments
+  // derived by Model::finalize() for the integrator (no division per clump and step)
+  double inv_mass = 0;       // 1/kg
+  Vec3 inv_inertia;          // 1/(kg m^2), per principal axis
+  bool isotropic = false;    // the three moments equal (spheres): omega = L / I
 };
 
 struct Plane {               // infinite plane; particles live on the side `normal` points to

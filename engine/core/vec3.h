@@ -66,6 +66,35 @@ inline Quat axis_angle(const Vec3& axis, double angle) {
   return {c, axis.x * s, axis.y * s, axis.z * s};
 }
 
+// The rotation by the angle |w| dt about w (w in rad/s, any length, 0 allowed): axis_angle(w /
+// |w|, |w| dt) without the square root and the division. For a half-angle x = |w| dt / 2 below
+// 2e-2 the series of sin(x)/x and cos(x) run on x^2 = dt^2 |w|^2 / 4 (truncation below double
+// rounding, as sin_cos); above, the plain form.
+inline Quat rotation_by(const Vec3& w, double dt) {
+  const double x2 = 0.25 * dt * dt * norm2(w);
+  if (x2 < 4e-4) {
+    const double sinc = 1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0)));
+    const double c = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0 * (1.0 - x2 / 56.0)));
+    const double k = 0.5 * dt * sinc;  // sin(x) / |w|
+    return {c, w.x * k, w.y * k, w.z * k};
+  }
+  const double wn = norm(w);
+  return axis_angle((1.0 / wn) * w, wn * dt);
+}
+
+// q / |q| for a quaternion that is unit to rounding (after a product of unit quaternions): one
+// Newton step of 1/sqrt from 1, whose error (3/8 e^2 for |q|^2 = 1 + e) is below rounding for
+// |e| < 1e-8; otherwise the plain form.
+inline Quat renormalized(const Quat& q) {
+  const double n2 = q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z;
+  const double e = n2 - 1.0;
+  if (e > -1e-8 && e < 1e-8) {
+    const double s = 1.0 - 0.5 * e;
+    return {q.w * s, q.x * s, q.y * s, q.z * s};
+  }
+  return normalized(q);
+}
+
 // Rotate v by q: world = R(q) * body.
 constexpr Vec3 rotate(const Quat& q, const Vec3& v) {
   // t = 2 q_vec x v; v' = v + w t + q_vec x t
