@@ -3,6 +3,8 @@
 # load: runs a program at two step counts and divides the extra sphere-steps by the extra user
 # CPU seconds (so setup, reading and settling do not count).
 #   bench/cpu_rate.sh spreadlab|liggghts|lammps SCENE DATAFILE SPHERES [S1 S2]
+# LIGGGHTS_SETTLE: steps of the LIGGGHTS clump deck's 1000 g settle (default 40000; it inserts
+# its own clumps), run at both step counts and so not counted.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 who=$1 scene=$2 data=$3 n=$4 s1=${5:-50} s2=${6:-450}
@@ -12,7 +14,7 @@ case $scene in spheres-*) kind=spheres ;; *) kind=clumps ;; esac
 run() {
   case $who in
     spreadlab) "$spreadlab" bench --scene "$scene" --threads 1 --steps "$1" --warmup 0 --json ;;
-    liggghts) liggghts -in "$here/peers/liggghts_$kind.in" -var data "$data" -var L "$L" -var steps "$1" -var settle 2000 -log none ;;
+    liggghts) liggghts -in "$here/peers/liggghts_$kind.in" -var data "$data" -var L "$L" -var steps "$1" -var settle "${LIGGGHTS_SETTLE:-40000}" -log none ;;
     lammps) lmp -in "$here/peers/lammps_$kind.in" -var data "$data" -var L "$L" -var steps "$1" -log none ;;
   esac
 }

@@ -53,7 +53,7 @@ for scene in $scenes; do
       g=nan; m=nan
       if [ -n "$lig_in" ]; then
         (cd "$work" && $mpi -np "$t" liggghts -in "$lig_in" -var data "$data" -var L "$L" \
-           -var steps "$steps" -var settle 2000 -log "$work/lig.log" >/dev/null 2>&1) || true
+           -var steps "$steps" -var settle "${LIGGGHTS_SETTLE:-40000}" -log "$work/lig.log" >/dev/null 2>&1) || true
         g=$(loop_rate "$work/lig.log"); echo "$g" >>"$work/g"
       fi
       if [ -n "$lmp_in" ]; then

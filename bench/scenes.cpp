@@ -285,7 +285,10 @@ std::string lammps_data(const World& w, bool molecular) {
   const double W = m.domain.width;
   for (size_t i = 0; i < s.n_spheres(); ++i) {
     Vec3 p = s.sphere_pos[i];
-    p.y -= W * std::floor(p.y / W);
+    // image flag: a clump across the periodic side keeps its spheres together (fix rigid/small
+    // unwraps a body's atoms with them)
+    const long image_y = static_cast<long>(std::floor(p.y / W));
+    p.y -= W * static_cast<double>(image_y);
     const double rho = m.materials[0].rho;
     if (molecular) {
       // clumps: the spheres' density is set so that each clump has its union's mass
@@ -294,7 +297,7 @@ std::string lammps_data(const World& w, bool molecular) {
       double vsum = 0;
       for (double r : t.shape.radii) vsum += 4.0 / 3.0 * std::numbers::pi * r * r * r;
       o << i + 1 << " 1 " << p.x << " " << p.y << " " << p.z << " " << 2 * s.sphere_radius[i] << " "
-        << rho * t.shape.volume / vsum << " " << c + 1 << "\n";
+        << rho * t.shape.volume / vsum << " " << c + 1 << " 0 " << image_y << " 0\n";
     } else {
       o << i + 1 << " 1 " << 2 * s.sphere_radius[i] << " " << rho << " " << p.x << " " << p.y
         << " " << p.z << "\n";
