@@ -1,4 +1,6 @@
 // spreadlab view [SCENE.toml | RUNDIR] [--set KEY=VALUE]... : the interactive window.
+#include <sys/resource.h>
+
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -18,16 +20,27 @@
 namespace spreadlab::app {
 namespace {
 
+// CPU seconds of the whole process (window, llvmpipe and engine threads): a frame cost that,
+// unlike the wall time, does not depend much on what else the machine runs.
+double process_cpu_s() {
+  rusage u{};
+  ::getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
 struct ViewArgs {
   std::string source;
   std::vector<std::string> sets;
   int threads = 1;
+  int engine_nice = 0;
   int width = 1280, height = 720;
   int steps_per_frame = 20;
   bool paused = false, free_run = false, light = false;
   std::string camera = "gap";
   long long frames = 0;
   std::string screenshot;
+  std::string render_scale = "auto";
+  double target_fps = 20;
 };
 
 void add_view(CLI::App& app) {
@@ -40,6 +53,10 @@ void add_view(CLI::App& app) {
   cmd->add_option("--set", a->sets, "override a scene key, KEY=VALUE (repeatable), e.g. blade.gap_over_D=2.0");
   cmd->add_option("--threads", a->threads, "engine OpenMP threads (default 1: the software renderer uses the others)")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--engine-nice", a->engine_nice,
+                  "niceness of the engine thread over the window's (0..19; higher: the window draws first)")
+      ->check(CLI::Range(0, 19))
+      ->capture_default_str();
   cmd->add_option("--width", a->width, "window width")->check(CLI::Range(64, 16384));
   cmd->add_option("--height", a->height, "window height")->check(CLI::Range(64, 16384));
   cmd->add_option("--steps-per-frame", a->steps_per_frame, "engine steps per drawn frame")->check(CLI::Range(1, 1000000));
@@ -49,7 +66,14 @@ void add_view(CLI::App& app) {
   cmd->add_option("--camera", a->camera, "initial camera: gap, side, top, follow, oblique");
   cmd->add_option("--frames", a->frames, "close after N frames and print the mean frame time (benchmarks)")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--screenshot", a->screenshot, "with --frames: write the last frame to this PNG");
+  cmd->add_option("--screenshot", a->screenshot, "with --frames: write the last frame to this PNG (full resolution)");
+  cmd->add_option("--render-scale", a->render_scale,
+                  "3-D scene resolution as a fraction of the window: auto (toward --target-fps) or 0.25..1 "
+                  "(1: full resolution); the panels stay sharp")
+      ->capture_default_str();
+  cmd->add_option("--target-fps", a->target_fps, "frame rate the auto render scale aims at")
+      ->check(CLI::Range(1.0, 240.0))
+      ->capture_default_str();
   cmd->callback([a]() {
 #ifndef SPREADLAB_HAVE_VIEW
     (void)a;
@@ -69,9 +93,16 @@ void add_view(CLI::App& app) {
     o.height = a->height;
     o.light_background = a->light;
     o.engine.threads = a->threads;
+    o.engine.nice = a->engine_nice;
     o.engine.start_running = !a->paused;
     o.engine.steps_per_frame = a->steps_per_frame;
     o.engine.free_run = a->free_run;
+    try {
+      o.render_scale = render::parse_render_scale(a->render_scale);
+    } catch (const std::exception& e) {
+      throw InputError(std::string("--render-scale: ") + e.what());
+    }
+    o.target_fps = a->target_fps;
     try {
       o.camera = render::camera_preset_from_name(a->camera);
     } catch (const std::exception& e) {
@@ -89,16 +120,24 @@ void add_view(CLI::App& app) {
     }
     const int64_t step0 = app.engine_frame() ? app.engine_frame()->step : 0;
     const auto t0 = std::chrono::steady_clock::now();
+    const double cpu0 = process_cpu_s();
     long long n = 0;
-    for (; n < a->frames; ++n)
+    double scale_sum = 0;
+    for (; n < a->frames; ++n) {
       if (!app.frame()) break;
+      scale_sum += app.render_scale();
+    }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double cpu = process_cpu_s() - cpu0;
     const auto f = app.engine_frame();
     const int64_t steps = f ? f->step - step0 : 0;
     std::printf("view: %lld frames at %dx%d in %.2f s: %.1f ms/frame (%.1f fps); %zu spheres drawn; engine %lld steps "
                 "(%.0f steps/s)\n",
                 n, app.width(), app.height(), wall, n > 0 ? 1e3 * wall / n : 0.0, wall > 0 ? n / wall : 0.0,
                 app.last_view().spheres.size(), static_cast<long long>(steps), wall > 0 ? steps / wall : 0.0);
+    std::printf("view: render scale %s: mean %.2f, last %.2f (%d changes); process CPU %.1f ms/frame (%.2f cores)\n",
+                app.render_scale_auto() ? "auto" : "fixed", n > 0 ? scale_sum / n : 0.0, app.render_scale(),
+                app.render_scale_controller().changes(), n > 0 ? 1e3 * cpu / n : 0.0, wall > 0 ? cpu / wall : 0.0);
     if (!a->screenshot.empty() && !app.screenshot(a->screenshot)) throw std::runtime_error(app.last_error());
 #endif
   });

@@ -19,6 +19,7 @@
 #include "render/engine_view/snapshot_view.h"
 #include "render/gl_context.h"
 #include "render/image_io.h"
+#include "render/frame_compositor.h"
 #include "render/window_context.h"
 
 namespace spreadlab::app {
@@ -118,10 +119,15 @@ ViewApp::ViewApp(ViewAppOptions opt) : opt_(std::move(opt)) {
   bo.title = "spreadlab view";
   bo.visible = opt_.visible;
   bo.vsync = opt_.vsync;
+  bo.depth_buffer = false;  // the scene is drawn offscreen (frame_compositor.h)
   ctx_ = render::initialize_backend("glfw", bo);
   win_ = dynamic_cast<render::WindowContext*>(ctx_.get());
   if (!win_) throw std::runtime_error("the glfw backend did not give a window");
   renderer_ = std::make_unique<render::Renderer>();
+  compositor_ = std::make_unique<render::FrameCompositor>();
+  set_target_fps(opt_.target_fps);
+  if (opt_.render_scale) set_render_scale(*opt_.render_scale);
+  else set_render_scale_auto(true);
   ropt_.light_background = opt_.light_background;
   show_ui_ = opt_.show_ui;
 
@@ -152,6 +158,7 @@ ViewApp::~ViewApp() {
     ImGui_ImplGlfw_Shutdown();
     ImGui::DestroyContext();
   }
+  compositor_.reset();
   renderer_.reset();
   ctx_.reset();
 }
@@ -254,6 +261,25 @@ void ViewApp::set_camera_preset(render::CameraPreset p) {
 void ViewApp::set_follow_blade(bool f) {
   follow_ = f;
   follow_offset_ = camera_.target[0] - view_.blade_front_x;
+}
+
+// ---- dynamic resolution
+void ViewApp::set_render_scale(float s) {
+  scale_auto_ = false;
+  scale_fixed_ = std::clamp(s, render::kMinFixedRenderScale, 1.f);
+}
+
+void ViewApp::set_render_scale_auto(bool a) {
+  if (a == scale_auto_) return;
+  if (a) scale_ctl_.reset(scale_fixed_);  // start from what is shown now
+  else scale_fixed_ = scale_ctl_.scale();  // auto off: keep the scale it had reached
+  scale_auto_ = a;
+}
+
+void ViewApp::set_target_fps(double fps) {
+  if (!(fps > 0)) return;
+  target_fps_ = fps;
+  scale_ctl_.set_target_ms(1e3 / fps);
 }
 
 // ---- output
@@ -410,6 +436,10 @@ void ViewApp::draw_frame(const std::string& capture_path, std::vector<uint8_t>* 
   const double dt_ms = std::chrono::duration<double, std::milli>(t_start - last_frame_).count();
   last_frame_ = t_start;
   if (frames_ > 0) frame_ms_ = frames_ == 1 ? dt_ms : 0.9 * frame_ms_ + 0.1 * dt_ms;
+  // The controller learns from the frame just finished, drawn at the scale it chose then; a
+  // full-resolution screenshot frame (and its PNG write) would teach it the wrong cost.
+  if (frames_ > 0 && scale_auto_ && !skip_scale_sample_) scale_ctl_.update(dt_ms);
+  skip_scale_sample_ = false;
   ++frames_;
   if (engine_) engine_->on_frame();
 
@@ -429,16 +459,24 @@ void ViewApp::draw_frame(const std::string& capture_path, std::vector<uint8_t>* 
   std::swap(ui_capture, ui_capture_path_);
   ImGui::Render();
 
-  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  // Screenshots are drawn at full resolution whatever the render scale; recording shows what is shown.
+  const bool full_resolution = !capture_path.empty() || !ui_capture.empty();
+  scale_drawn_ = full_resolution ? 1.f : scale_auto_ ? scale_ctl_.scale() : scale_fixed_;
+  skip_scale_sample_ = full_resolution;
   const auto t_draw = Clock::now();
-  if (fb_w_ > 0 && fb_h_ > 0) renderer_->draw(view_, camera_, ropt_, fb_w_, fb_h_);
+  const bool drawable = fb_w_ > 0 && fb_h_ > 0;
+  if (drawable) {
+    compositor_->begin_scene(fb_w_, fb_h_, scale_drawn_);
+    renderer_->draw_scene(view_, camera_, ropt_, fb_w_, fb_h_, scale_drawn_);
+    compositor_->show_scene();  // stretched over the window; the overlay and the UI at full resolution
+    renderer_->draw_overlay(view_, ropt_, fb_w_, fb_h_);
+  }
   const double d_ms = std::chrono::duration<double, std::milli>(Clock::now() - t_draw).count();
   draw_ms_ = frames_ <= 2 ? d_ms : 0.9 * draw_ms_ + 0.1 * d_ms;
-  glViewport(0, 0, fb_w_, fb_h_);
-  ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+  if (drawable) ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
 
   const bool want_pixels = !capture_path.empty() || capture_out || !ui_capture.empty() || recording_;
-  if (want_pixels && fb_w_ > 0 && fb_h_ > 0) {
+  if (want_pixels && drawable) {
     std::vector<uint8_t> px(static_cast<size_t>(fb_w_) * fb_h_ * 4);
     glReadBuffer(GL_BACK);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
@@ -597,11 +635,31 @@ void ViewApp::panel_controls() {
     if (recording_ && record_dropped_ > 0) ImGui::Text("%zu frames dropped (disk slower than the window)", record_dropped_);
     if (!ui_message_.empty()) ImGui::TextWrapped("%s", ui_message_.c_str());
   }
+  panel_resolution();
   const auto& st = renderer_->last_stats();
   ImGui::Separator();
   ImGui::Text("frame %.1f ms (%.1f fps), %dx%d", frame_ms_, frame_ms_ > 0 ? 1000.0 / frame_ms_ : 0.0, fb_w_, fb_h_);
   ImGui::Text("%zu spheres, %zu chains drawn", st.spheres, st.chains_drawn);
   ImGui::End();
+}
+
+void ViewApp::panel_resolution() {
+  if (!ImGui::CollapsingHeader("Resolution", ImGuiTreeNodeFlags_DefaultOpen)) return;
+  bool a = scale_auto_;
+  if (ImGui::Checkbox("auto", &a)) set_render_scale_auto(a);
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("draw the 3-D scene smaller when frames are slower than the target");
+  ImGui::SameLine();
+  if (scale_auto_) {
+    float fps = static_cast<float>(target_fps_);
+    ImGui::SetNextItemWidth(-90);
+    if (ImGui::SliderFloat("target fps", &fps, 5.f, 60.f, "%.0f")) set_target_fps(fps);
+  } else {
+    float s = scale_fixed_;
+    ImGui::SetNextItemWidth(-90);
+    if (ImGui::SliderFloat("scale", &s, render::kMinFixedRenderScale, 1.f, "%.2f")) set_render_scale(s);
+  }
+  ImGui::Text("scene at %.2f: %dx%d (panels %dx%d)", scale_drawn_, render::scaled_pixels(fb_w_, scale_drawn_),
+              render::scaled_pixels(fb_h_, scale_drawn_), fb_w_, fb_h_);
 }
 
 void ViewApp::panel_plots() {

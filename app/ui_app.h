@@ -22,12 +22,14 @@
 #include "engine/record/snapshot.h"
 #include "engine/scene/scene.h"
 #include "render/camera.h"
+#include "render/render_scale.h"
 #include "render/renderer.h"
 #include "render/scene_view.h"
 
 namespace spreadlab::render {
 class WindowContext;
 class GlContext;
+class FrameCompositor;
 }  // namespace spreadlab::render
 
 namespace spreadlab::app {
@@ -42,6 +44,10 @@ struct ViewAppOptions {
   bool show_ui = true;
   EngineOptions engine;
   render::CameraPreset camera = render::CameraPreset::GapCloseUp;
+  // Dynamic resolution of the 3-D scene (render_scale.h): nullopt = auto, chosen each frame
+  // toward target_fps; a number = that fixed fraction of the window size (1: full resolution).
+  std::optional<float> render_scale;
+  double target_fps = 20.0;
 };
 
 // The default scene: assets/scenes/demo.toml if present, else ci.toml (cwd, then the source tree).
@@ -121,13 +127,25 @@ class ViewApp {
   const render::SceneView& last_view() const { return view_; }
   const render::RenderOptions& render_options() const { return ropt_; }
   const render::FrameStats& render_stats() const { return renderer_->last_stats(); }
+  // Dynamic resolution: the scene is drawn at a fraction of the window and stretched over it;
+  // the overlay and the panels stay at full resolution. Screenshots are drawn at scale 1.
+  void set_render_scale(float s);           // fixed (clamped to [0.25, 1]); turns auto off
+  void set_render_scale_auto(bool a);       // auto: toward the target frame rate
+  void set_target_fps(double fps);
+  bool render_scale_auto() const { return scale_auto_; }
+  float render_scale() const { return scale_drawn_; }  // the scale the last frame was drawn at
+  double target_fps() const { return target_fps_; }
+  const render::RenderScaleController& render_scale_controller() const { return scale_ctl_; }
 
   // --- output ---
-  // Draws a frame and writes it (UI included) as PNG; false and last_error on failure.
+  // Draws a frame at full resolution (scale 1 whatever the render scale) and writes it (UI
+  // included) as PNG; false and last_error on failure.
   bool screenshot(const std::string& path);
-  // Draws a frame and returns it as RGBA rows top to bottom.
+  // Draws a frame and returns it as shown (at the render scale) as RGBA rows top to bottom.
   std::vector<uint8_t> capture(int& width, int& height);
-  void start_recording(const std::string& dir);  // dir/frame_000000.png, ... one per frame
+  // dir/frame_000000.png, ... one per frame, as shown (window size, at the render scale: drawing
+  // each at scale 1 would slow the window while it records)
+  void start_recording(const std::string& dir);
   void stop_recording();
   bool recording() const { return recording_; }
   size_t recorded_frames() const { return record_index_; }
@@ -146,6 +164,7 @@ class ViewApp {
   void draw_ui();
   void panel_controls();
   void panel_plots();
+  void panel_resolution();
   void handle_mouse();
   void update_jams(const EngineFrame& f);
   void update_patches(const record::Snapshot& s, double x_from);
@@ -157,6 +176,7 @@ class ViewApp {
   std::unique_ptr<render::GlContext> ctx_;
   render::WindowContext* win_ = nullptr;
   std::unique_ptr<render::Renderer> renderer_;
+  std::unique_ptr<render::FrameCompositor> compositor_;
   bool imgui_ = false;
 
   // source
@@ -214,6 +234,14 @@ class ViewApp {
   size_t record_index_ = 0, record_dropped_ = 0;
   int screenshot_count_ = 0;
   std::string ui_message_, ui_capture_path_;
+
+  // dynamic resolution
+  render::RenderScaleController scale_ctl_;
+  bool scale_auto_ = true;
+  float scale_fixed_ = 1.f;
+  double target_fps_ = 20.0;
+  float scale_drawn_ = 1.f;
+  bool skip_scale_sample_ = false;  // the last frame was a full-resolution screenshot
 
   // measurements
   std::chrono::steady_clock::time_point last_frame_{};

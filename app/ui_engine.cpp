@@ -1,6 +1,9 @@
 #include "app/ui_engine.h"
 
 #include <omp.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -161,6 +164,9 @@ void EngineThread::publish(SessionHolder& h, bool force) {
 
 void EngineThread::loop() {
   if (opt_.threads > 0) omp_set_num_threads(opt_.threads);
+  // Linux: niceness is per thread (setpriority on the thread id); OpenMP threads made from
+  // here inherit it. Best effort: a refusal leaves the engine at the window's priority.
+  if (opt_.nice != 0) (void)::setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), opt_.nice);
   SessionHolder h;
   bool need_build = true;
   while (!quit_) {

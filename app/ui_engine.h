@@ -55,6 +55,9 @@ struct EngineOptions {
   int steps_per_frame = 20;  // paced mode: steps per UI frame
   bool free_run = false;     // step as fast as possible instead
   double publish_interval_s = 1.0 / 60.0;  // wall time between publishes in a long chunk
+  // Niceness of the engine thread (and its OpenMP threads) over the window's: > 0 lets the
+  // window's drawing (llvmpipe's threads) go first when they compete for the cores.
+  int nice = 0;
 };
 
 class EngineThread {

@@ -20,7 +20,7 @@ add_custom_command(
 
 add_library(spreadlab_render STATIC
   gl_context.cpp egl_context.cpp camera.cpp colour_map.cpp renderer.cpp text.cpp
-  headless.cpp image_io.cpp ffmpeg_pipe.cpp synthetic_scene.cpp shaders.cpp
+  headless.cpp image_io.cpp ffmpeg_pipe.cpp synthetic_scene.cpp shaders.cpp render_scale.cpp frame_compositor.cpp
   ${SPREADLAB_EMBEDDED_SHADERS})
 target_include_directories(spreadlab_render PUBLIC ${SPREADLAB_ROOT})
 target_link_libraries(spreadlab_render PUBLIC PkgConfig::EPOXY PkgConfig::EGL

@@ -17,6 +17,10 @@ struct BackendOptions {
   std::string title = "spreadlab";
   bool visible = true;              // glfw: show the window
   bool vsync = false;               // glfw
+  // glfw: give the window a depth + stencil buffer. Without one, llvmpipe draws 2-D layers
+  // (a textured quad, the UI) into the window 4-5x faster; frame_compositor.h draws the scene
+  // offscreen and needs none.
+  bool depth_buffer = true;
 };
 
 class GlContext {

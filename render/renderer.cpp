@@ -10,6 +10,7 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "render/render_scale.h"
 #include "render/shaders.h"
 
 namespace spreadlab::render {
@@ -64,6 +65,14 @@ std::vector<float> cylinder_mesh(int segments) {  // axis y in [0,1], radius 1 i
 Rgba8 to_rgba8(const Rgb& c, float alpha = 1.f) {
   auto q = [](float x) { return uint8_t(std::lround(std::clamp(x, 0.f, 1.f) * 255.f)); };
   return {q(c[0]), q(c[1]), q(c[2]), q(alpha)};
+}
+
+void check_gl_error(const char* while_doing) {
+  const GLenum err = glGetError();
+  if (err == GL_NO_ERROR) return;
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "OpenGL error 0x%x while %s", unsigned(err), while_doing);
+  throw std::runtime_error(buf);
 }
 
 std::string fmt(const char* f, double x) {
@@ -239,15 +248,18 @@ void Renderer::upload(Buffer& b, const void* data, size_t bytes) {
   if (bytes) glBufferSubData(GL_ARRAY_BUFFER, 0, GLsizeiptr(bytes), data);
 }
 
-void Renderer::build_lines(const SceneView& v, const RenderOptions& opt, bool chains) {
+void Renderer::build_lines(const SceneView& v, const RenderOptions& opt, bool chains, float px_scale) {
   lines_.clear();
+  // Widths are window pixels; a scaled scene is stretched afterwards, so draw them narrower
+  // (but at least 1 px, or thin lines break up).
+  auto px = [&](float window_px) { return std::max(1.f, window_px * px_scale); };
   // Wireframe boxes: 12 edges each.
   for (const Box& b : v.boxes) {
     if (!b.wireframe) continue;
     const Rgba8 c = to_rgba8(b.colour);
     const float x[2] = {b.lo[0], b.hi[0]}, y[2] = {b.lo[1], b.hi[1]}, z[2] = {b.lo[2], b.hi[2]};
     auto edge = [&](float ax, float ay, float az, float bx, float by, float bz) {
-      lines_.push_back({{ax, ay, az}, {bx, by, bz}, {c[0], c[1], c[2], c[3]}, opt.wire_width_px});
+      lines_.push_back({{ax, ay, az}, {bx, by, bz}, {c[0], c[1], c[2], c[3]}, px(opt.wire_width_px)});
     };
     for (int i = 0; i < 2; ++i)
       for (int j = 0; j < 2; ++j) {
@@ -282,7 +294,7 @@ void Renderer::build_lines(const SceneView& v, const RenderOptions& opt, bool ch
     if (f < threshold) continue;
     const float t = std::clamp(f / fmax, 0.f, 1.f);
     const Rgba8 c = to_rgba8(force_colour(t));
-    const float w = opt.chain_width_min_px + (opt.chain_width_max_px - opt.chain_width_min_px) * t;
+    const float w = px(opt.chain_width_min_px + (opt.chain_width_max_px - opt.chain_width_min_px) * t);
     lines_.push_back({{ch.a[0], ch.a[1], ch.a[2]}, {ch.b[0], ch.b[1], ch.b[2]}, {c[0], c[1], c[2], c[3]}, w});
   }
   stats_.chains_drawn = lines_.size() - wire_lines_;
@@ -388,7 +400,16 @@ void Renderer::draw_lines(size_t first, size_t count, const float* viewproj, int
 }
 
 void Renderer::draw(const SceneView& v, const Camera& cam, const RenderOptions& opt, int width, int height) {
+  draw_scene(v, cam, opt, width, height, 1.f);
+  draw_overlay(v, opt, width, height);
+}
+
+void Renderer::draw_scene(const SceneView& v, const Camera& cam, const RenderOptions& opt, int full_width,
+                          int full_height, float scale) {
   stats_ = {};
+  // Everything below works in the pixels of the target; only the aspect is the window's (the
+  // rounded target size would distort it slightly once stretched back).
+  const int width = scaled_pixels(full_width, scale), height = scaled_pixels(full_height, scale);
   glViewport(0, 0, width, height);
   const Rgb bg = opt.background();
   glClearColor(bg[0], bg[1], bg[2], 1.f);
@@ -400,7 +421,7 @@ void Renderer::draw(const SceneView& v, const Camera& cam, const RenderOptions& 
   glDisable(GL_BLEND);
   glDisable(GL_CULL_FACE);
 
-  const float aspect = float(width) / float(std::max(height, 1));
+  const float aspect = float(full_width) / float(std::max(full_height, 1));
   const Mat4f view = cam.view_matrix(), proj = cam.projection_matrix(aspect);
   Mat4f viewproj{};
   for (int c = 0; c < 4; ++c)
@@ -522,7 +543,7 @@ void Renderer::draw(const SceneView& v, const Camera& cam, const RenderOptions& 
   }
 
   // Wireframes (depth-tested) and force chains (on top, or depth-tested).
-  build_lines(v, opt, opt.show_chains);
+  build_lines(v, opt, opt.show_chains, float(width) / float(std::max(full_width, 1)));
   if (!opt.show_boxes) {  // drop the wireframe edges
     lines_.erase(lines_.begin(), lines_.begin() + std::ptrdiff_t(wire_lines_));
     wire_lines_ = 0;
@@ -533,6 +554,14 @@ void Renderer::draw(const SceneView& v, const Camera& cam, const RenderOptions& 
     if (opt.chains_on_top) glDisable(GL_DEPTH_TEST);
     draw_lines(wire_lines_, lines_.size() - wire_lines_, viewproj.data(), width, height);
   }
+  glEnable(GL_DEPTH_TEST);
+  glBindVertexArray(0);
+  glUseProgram(0);
+  check_gl_error("drawing the scene");
+}
+
+void Renderer::draw_overlay(const SceneView& v, const RenderOptions& opt, int width, int height) {
+  glViewport(0, 0, width, height);
 
   // Overlay: text, legend, jam marker.
   build_overlay(v, opt, width, height);
@@ -550,12 +579,7 @@ void Renderer::draw(const SceneView& v, const Camera& cam, const RenderOptions& 
   glEnable(GL_DEPTH_TEST);
   glBindVertexArray(0);
   glUseProgram(0);
-  const GLenum err = glGetError();
-  if (err != GL_NO_ERROR) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "OpenGL error 0x%x while drawing", unsigned(err));
-    throw std::runtime_error(buf);
-  }
+  check_gl_error("drawing the overlay");
 }
 
 }  // namespace spreadlab::render

@@ -51,7 +51,16 @@ class Renderer {
   Renderer& operator=(const Renderer&) = delete;
 
   // Draws into the bound framebuffer, viewport (0, 0, width, height); clears it first.
+  // = draw_scene at scale 1 + draw_overlay (what the headless path does).
   void draw(const SceneView& view, const Camera& camera, const RenderOptions& opt, int width, int height);
+  // The 3-D part (clear, boxes, bases, spheres, wireframes, chains) of a width x height image
+  // drawn at `scale` of it: viewport scaled_pixels(width, scale) x scaled_pixels(height, scale)
+  // (render_scale.h), the camera's aspect from width/height, line widths in window pixels.
+  void draw_scene(const SceneView& view, const Camera& camera, const RenderOptions& opt, int width, int height,
+                  float scale = 1.f);
+  // The 2-D overlay (text, legend, jam marker) over the bound width x height framebuffer,
+  // after draw_scene (it reports the chains drawn); blended, no clear.
+  void draw_overlay(const SceneView& view, const RenderOptions& opt, int width, int height);
   const FrameStats& last_stats() const { return stats_; }
 
  private:
@@ -63,7 +72,7 @@ class Renderer {
   struct LineInstance { float a[3], b[3]; uint8_t colour[4]; float width; };
 
   void upload(Buffer& b, const void* data, size_t bytes);
-  void build_lines(const SceneView& v, const RenderOptions& opt, bool chains);
+  void build_lines(const SceneView& v, const RenderOptions& opt, bool chains, float px_scale);
   void build_overlay(const SceneView& v, const RenderOptions& opt, int width, int height);
   void collect_big_spheres(const SphereInstance* s, size_t n, const Mat4f& view, const Mat4f& proj, bool ortho,
                            float radius_scale, float cut_y, int width, int height, float max_px);

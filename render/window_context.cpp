@@ -26,6 +26,8 @@ WindowContext::WindowContext(const BackendOptions& opt) {
     glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
     glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
     glfwWindowHint(GLFW_VISIBLE, opt.visible ? GLFW_TRUE : GLFW_FALSE);
+    glfwWindowHint(GLFW_DEPTH_BITS, opt.depth_buffer ? 24 : 0);
+    glfwWindowHint(GLFW_STENCIL_BITS, opt.depth_buffer ? 8 : 0);
     window_ = glfwCreateWindow(opt.width, opt.height, opt.title.c_str(), nullptr, nullptr);
     if (window_) break;
   }

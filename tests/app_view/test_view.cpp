@@ -146,6 +146,62 @@ bool shade_of(const std::array<int, 3>& px, const render::Rgb& base, float tol) 
   return true;
 }
 
+// The scene in an image of the whole window: the background is the most common pixel, the
+// blade's near face shows the blade colour, most heap sphere centres show a size-class colour.
+void expect_scene_pixels(const Image& img, ViewApp& app) {
+  const render::SceneView& v = app.last_view();
+  const render::Camera& cam = app.camera();
+  const auto bg = to8(app.render_options().background());
+  size_t n_bg = 0;
+  for (int y = 0; y < img.h; ++y)
+    for (int x = 0; x < img.w; ++x) n_bg += near(img.at(x, y), bg, 1);
+  EXPECT_GT(n_bg, size_t(img.w) * img.h / 5) << "background pixels";
+
+  // blade: the middle of its near face, above the heap
+  const render::Box* blade = nullptr;
+  for (const auto& b : v.boxes)
+    if (!b.wireframe && b.colour == render::kBladeColour) blade = &b;
+  ASSERT_NE(blade, nullptr);
+  float x, y;
+  ASSERT_TRUE(cam.project({0.5f * (blade->lo[0] + blade->hi[0]), blade->lo[1],
+                           blade->lo[2] + 0.6f * (blade->hi[2] - blade->lo[2])},
+                          img.w, img.h, x, y));
+  EXPECT_TRUE(shade_of(img.at(int(x), int(y)), render::kBladeColour, 0.08f))
+      << "blade pixel at " << x << "," << y << ": " << img.at(int(x), int(y))[0] << " " << img.at(int(x), int(y))[1]
+      << " " << img.at(int(x), int(y))[2];
+  EXPECT_NEAR(blade->lo[2] / app.engine_frame()->params.D, 2.0, 0.01) << "blade edge at the gap";
+
+  // particles: the pixel at a sphere's projected centre shows a size-class colour (it or one
+  // in front of it), for most spheres of the heap in front of the blade
+  const render::ColourLut lut = render::make_lut(render::ColourMode::SizeClass);
+  int hits = 0, total = 0;
+  for (const auto& s : v.spheres) {
+    if (s.centre[0] < v.blade_front_x + s.radius) continue;  // the heap, not under the blade
+    if (!cam.project(s.centre, img.w, img.h, x, y)) continue;
+    ++total;
+    const auto p = img.at(int(x), int(y));
+    for (int k = 0; k < lut.count && k < 6; ++k)
+      if (shade_of(p, lut.colours[size_t(k)], 0.1f)) {
+        ++hits;
+        break;
+      }
+  }
+  ASSERT_GT(total, 20);
+  EXPECT_GT(hits, total * 2 / 3) << hits << "/" << total << " heap sphere centres in a class colour";
+}
+
+// How many of a grid of pixels over the controls panel (top left) differ between two frames.
+double panel_area_differs(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b, int w) {
+  size_t differ = 0, n = 0;
+  for (int yy = 150; yy < 400; yy += 4)
+    for (int xx = 20; xx < 320; xx += 4) {
+      const size_t i = (size_t(yy) * w + xx) * 4;
+      ++n;
+      differ += std::abs(int(a[i]) - int(b[i])) + std::abs(int(a[i + 1]) - int(b[i + 1])) > 6;
+    }
+  return double(differ) / double(n);
+}
+
 long rss_kb() {
   std::ifstream f("/proc/self/statm");
   long pages = 0, rss = 0;
@@ -295,47 +351,7 @@ TEST(ViewApp, ScreenshotShowsBackgroundParticlesBladeAndTheUi) {
   img.px = render::read_png(dir + "/scene.png", img.w, img.h);
   ASSERT_EQ(img.w, 960);
   ASSERT_EQ(img.h, 540);
-  const render::SceneView& v = app.last_view();
-  const render::Camera& cam = app.camera();
-
-  // background: the clear colour is the most common pixel
-  const auto bg = to8(app.render_options().background());
-  size_t n_bg = 0;
-  for (int y = 0; y < img.h; ++y)
-    for (int x = 0; x < img.w; ++x) n_bg += near(img.at(x, y), bg, 1);
-  EXPECT_GT(n_bg, size_t(img.w) * img.h / 5) << "background pixels";
-
-  // blade: the middle of its near face, above the heap
-  const render::Box* blade = nullptr;
-  for (const auto& b : v.boxes)
-    if (!b.wireframe && b.colour == render::kBladeColour) blade = &b;
-  ASSERT_NE(blade, nullptr);
-  float x, y;
-  ASSERT_TRUE(cam.project({0.5f * (blade->lo[0] + blade->hi[0]), blade->lo[1],
-                           blade->lo[2] + 0.6f * (blade->hi[2] - blade->lo[2])},
-                          img.w, img.h, x, y));
-  EXPECT_TRUE(shade_of(img.at(int(x), int(y)), render::kBladeColour, 0.08f))
-      << "blade pixel at " << x << "," << y << ": " << img.at(int(x), int(y))[0] << " " << img.at(int(x), int(y))[1]
-      << " " << img.at(int(x), int(y))[2];
-  EXPECT_NEAR(blade->lo[2] / app.engine_frame()->params.D, 2.0, 0.01) << "blade edge at the gap";
-
-  // particles: the pixel at a sphere's projected centre shows a size-class colour (it or one
-  // in front of it), for most spheres of the heap in front of the blade
-  const render::ColourLut lut = render::make_lut(render::ColourMode::SizeClass);
-  int hits = 0, total = 0;
-  for (const auto& s : v.spheres) {
-    if (s.centre[0] < v.blade_front_x + s.radius) continue;  // the heap, not under the blade
-    if (!cam.project(s.centre, img.w, img.h, x, y)) continue;
-    ++total;
-    const auto p = img.at(int(x), int(y));
-    for (int k = 0; k < lut.count && k < 6; ++k)
-      if (shade_of(p, lut.colours[size_t(k)], 0.1f)) {
-        ++hits;
-        break;
-      }
-  }
-  ASSERT_GT(total, 20);
-  EXPECT_GT(hits, total * 2 / 3) << hits << "/" << total << " heap sphere centres in a class colour";
+  expect_scene_pixels(img, app);
 
   // with the panels: the controls window covers the top-left corner
   app.set_show_ui(true);
@@ -343,14 +359,7 @@ TEST(ViewApp, ScreenshotShowsBackgroundParticlesBladeAndTheUi) {
   app.capture(w2, h2);  // the first UI frame lays the windows out
   const std::vector<uint8_t> with_ui = app.capture(w2, h2);
   ASSERT_EQ(w2, img.w);
-  size_t differ = 0, n = 0;
-  for (int yy = 150; yy < 400; yy += 4)
-    for (int xx = 20; xx < 320; xx += 4) {
-      const size_t i = (size_t(yy) * w2 + xx) * 4;
-      ++n;
-      differ += std::abs(int(with_ui[i]) - int(img.px[i])) + std::abs(int(with_ui[i + 1]) - int(img.px[i + 1])) > 6;
-    }
-  EXPECT_GT(differ, n / 2) << "the controls panel is not drawn";
+  EXPECT_GT(panel_area_differs(with_ui, img.px, w2), 0.5) << "the controls panel is not drawn";
   ASSERT_TRUE(app.screenshot(dir + "/ui.png"));
   EXPECT_GT(fs::file_size(dir + "/ui.png"), 1000u);
   // a light background for projectors
@@ -359,6 +368,65 @@ TEST(ViewApp, ScreenshotShowsBackgroundParticlesBladeAndTheUi) {
   int w3, h3;
   const std::vector<uint8_t> light = app.capture(w3, h3);
   EXPECT_GT(int(light[0]) + light[1] + light[2], 3 * 200);
+}
+
+TEST(ViewApp, AFixedRenderScaleBelowOneStillDrawsTheSceneAtTheWindowsSize) {
+  ViewAppOptions o = tiny_options(960, 540);
+  o.render_scale = 0.5f;
+  ViewApp app(o);
+  EXPECT_FALSE(app.render_scale_auto());
+  app.set_speed(0.01);
+  ASSERT_TRUE(frames_until(app, [&] { return in_phase(app, EnginePhase::Spread); }));
+  app.pause();
+  app.set_show_chains(false);
+  app.set_camera_preset(render::CameraPreset::Side);
+  app.set_show_ui(false);
+  for (int i = 0; i < 3; ++i) app.frame();
+
+  // what the window shows: the scene drawn at 480x270, stretched over 960x540
+  Image img;
+  img.px = app.capture(img.w, img.h);
+  EXPECT_FLOAT_EQ(app.render_scale(), 0.5f);
+  ASSERT_EQ(img.w, 960);
+  ASSERT_EQ(img.h, 540);
+  ASSERT_EQ(img.px.size(), size_t(960) * 540 * 4);
+  expect_scene_pixels(img, app);
+
+  // the panels are drawn over it at full resolution
+  app.set_show_ui(true);
+  int w2, h2;
+  app.capture(w2, h2);  // the first UI frame lays the windows out
+  const std::vector<uint8_t> with_ui = app.capture(w2, h2);
+  ASSERT_EQ(w2, 960);
+  EXPECT_GT(panel_area_differs(with_ui, img.px, w2), 0.5) << "the controls panel is not drawn";
+  // the UI text is sharp: in the panel, many neighbouring pixels differ by more than a 2x
+  // bilinear stretch allows (it halves a one-pixel step of the glyphs at most)
+  int steps = 0;
+  for (int yy = 150; yy < 400; ++yy)
+    for (int xx = 20; xx < 300; ++xx) {
+      const size_t i = (size_t(yy) * w2 + xx) * 4;
+      steps += std::abs(int(with_ui[i]) - int(with_ui[i + 4])) > 150;
+    }
+  EXPECT_GT(steps, 200) << "no sharp edges in the panel";
+
+  // a screenshot is drawn at full resolution, then the window goes back to its scale
+  const std::string dir = tmp_dir("scaled");
+  app.set_show_ui(false);
+  ASSERT_TRUE(app.screenshot(dir + "/full.png")) << app.last_error();
+  EXPECT_FLOAT_EQ(app.render_scale(), 1.f);
+  Image full;
+  full.px = render::read_png(dir + "/full.png", full.w, full.h);
+  ASSERT_EQ(full.w, 960);
+  expect_scene_pixels(full, app);
+  app.frame();
+  EXPECT_FLOAT_EQ(app.render_scale(), 0.5f);
+  // switching to auto and back keeps working
+  app.set_render_scale_auto(true);
+  for (int i = 0; i < 3; ++i) app.frame();
+  EXPECT_TRUE(app.render_scale_auto());
+  app.set_render_scale(0.75f);
+  app.frame();
+  EXPECT_FLOAT_EQ(app.render_scale(), 0.75f);
 }
 
 TEST(ViewApp, ColourModesCutAwayAndCameraControlsDraw) {
