@@ -40,6 +40,7 @@ struct ViewArgs {
   long long frames = 0;
   std::string screenshot;
   std::string render_scale = "auto";
+  double orbit_deg = 0;
   double target_fps = 20;
 };
 
@@ -66,6 +67,9 @@ void add_view(CLI::App& app) {
   cmd->add_option("--camera", a->camera, "initial camera: gap, side, top, follow, oblique");
   cmd->add_option("--frames", a->frames, "close after N frames and print the mean frame time (benchmarks)")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--orbit", a->orbit_deg,
+                  "with --frames: turn the camera by this many degrees a frame (a user dragging; a paused, "
+                  "untouched window redraws only the UI)");
   cmd->add_option("--screenshot", a->screenshot, "with --frames: write the last frame to this PNG (full resolution)");
   cmd->add_option("--render-scale", a->render_scale,
                   "3-D scene resolution as a fraction of the window: auto (toward --target-fps) or 0.25..1 "
@@ -124,6 +128,7 @@ void add_view(CLI::App& app) {
     long long n = 0;
     double scale_sum = 0;
     for (; n < a->frames; ++n) {
+      if (a->orbit_deg != 0) app.camera().orbit(static_cast<float>(a->orbit_deg * 3.14159265358979 / 180.0), 0.f);
       if (!app.frame()) break;
       scale_sum += app.render_scale();
     }

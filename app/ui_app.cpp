@@ -391,6 +391,7 @@ void ViewApp::build_view() {
   const record::Snapshot* s = current_snapshot();
   if (!s) {
     view_ = render::SceneView{};
+    ++view_serial_;
     view_key_ = {};
     return;
   }
@@ -406,6 +407,7 @@ void ViewApp::build_view() {
   vo.jam_duration_s = jam_duration_s_;
   vo.speed_max_over_U = speed_max_over_U_;
   view_ = render::scene_view_from_snapshot(*s, vo);
+  ++view_serial_;
 }
 
 void ViewApp::apply_pending_preset() {
@@ -466,8 +468,14 @@ void ViewApp::draw_frame(const std::string& capture_path, std::vector<uint8_t>* 
   const auto t_draw = Clock::now();
   const bool drawable = fb_w_ > 0 && fb_h_ > 0;
   if (drawable) {
-    compositor_->begin_scene(fb_w_, fb_h_, scale_drawn_);
-    renderer_->draw_scene(view_, camera_, ropt_, fb_w_, fb_h_, scale_drawn_);
+    const SceneKey key{view_serial_, camera_, ropt_, fb_w_, fb_h_, scale_drawn_};
+    if (scene_shown_ != key) {
+      scene_shown_.reset();  // until drawn (a throw leaves no stale key)
+      compositor_->begin_scene(fb_w_, fb_h_, scale_drawn_);
+      renderer_->draw_scene(view_, camera_, ropt_, fb_w_, fb_h_, scale_drawn_);
+      scene_shown_ = key;
+      ++scene_draws_;
+    }
     compositor_->show_scene();  // stretched over the window; the overlay and the UI at full resolution
     renderer_->draw_overlay(view_, ropt_, fb_w_, fb_h_);
   }

@@ -154,6 +154,9 @@ class ViewApp {
   double frame_ms() const { return frame_ms_; }  // wall time between frames, smoothed
   double draw_ms() const { return draw_ms_; }    // CPU time of the 3D draw, smoothed
   int64_t frames() const { return frames_; }
+  // 3-D scene draws: a frame whose scene (view, camera, options, size, scale) is the last one's
+  // shows the last image again (a paused, untouched window costs only the UI then).
+  int64_t scene_draws() const { return scene_draws_; }
   int width() const { return fb_w_; }
   int height() const { return fb_h_; }
   const std::string& last_error() const { return last_error_; }
@@ -193,6 +196,17 @@ class ViewApp {
 
   // view
   render::SceneView view_;
+  uint64_t view_serial_ = 0;  // increases whenever view_ is rebuilt
+  struct SceneKey {           // what the image of the scene depends on
+    uint64_t view_serial = 0;
+    render::Camera camera;
+    render::RenderOptions options;
+    int width = 0, height = 0;
+    float scale = 0;
+    bool operator==(const SceneKey&) const = default;
+  };
+  std::optional<SceneKey> scene_shown_;  // what the compositor's scene texture holds
+  int64_t scene_draws_ = 0;
   struct ViewKey {
     const record::Snapshot* snap = nullptr;
     render::ColourMode colour{};

@@ -42,6 +42,7 @@ struct Camera {
 
   Mat4f view_matrix() const;
   Mat4f projection_matrix(float aspect) const;
+  bool operator==(const Camera&) const = default;
   // Projects a world point to pixel coordinates (x right, y DOWN from the top-left), for tests
   // and overlays. Returns false when behind the eye.
   bool project(const Vec3f& p, int width, int height, float& px, float& py) const;

@@ -36,6 +36,7 @@ struct RenderOptions {
   bool force_quads = false;                       // draw every sphere as a quad, no point sprites (tests)
 
   Rgb background() const { return light_background ? background_light : background_dark; }
+  bool operator==(const RenderOptions&) const = default;
 };
 
 struct FrameStats {

@@ -429,6 +429,37 @@ TEST(ViewApp, AFixedRenderScaleBelowOneStillDrawsTheSceneAtTheWindowsSize) {
   EXPECT_FLOAT_EQ(app.render_scale(), 0.75f);
 }
 
+TEST(ViewApp, AnUnchangedSceneIsNotDrawnAgain) {
+  ViewAppOptions o = tiny_options(640, 400);
+  o.render_scale = 0.75f;
+  ViewApp app(o);
+  app.set_speed(0.01);
+  ASSERT_TRUE(frames_until(app, [&] { return in_phase(app, EnginePhase::Spread); }));
+  app.pause();
+  for (int i = 0; i < 5; ++i) app.frame();  // a chunk in flight may still land
+  int w, h;
+  const std::vector<uint8_t> before = app.capture(w, h);
+  const int64_t draws = app.scene_draws();
+  for (int i = 0; i < 10; ++i) app.frame();
+  EXPECT_EQ(app.scene_draws(), draws) << "paused and untouched, yet drawn again";
+  EXPECT_EQ(app.capture(w, h), before) << "the window shows the same image";
+  // anything the image depends on draws it again: the camera, an option, the scale, a step
+  app.camera().orbit(0.2f, 0.f);
+  app.frame();
+  EXPECT_EQ(app.scene_draws(), draws + 1);
+  app.set_light_background(true);
+  app.frame();
+  EXPECT_EQ(app.scene_draws(), draws + 2);
+  app.set_render_scale(0.5f);
+  app.frame();
+  EXPECT_EQ(app.scene_draws(), draws + 3);
+  const int64_t step = app.engine_frame()->step;
+  app.single_step(3);
+  ASSERT_TRUE(frames_until(app, [&] { return app.engine_frame()->step >= step + 3; }, 30));
+  app.frame();
+  EXPECT_GE(app.scene_draws(), draws + 4);
+}
+
 TEST(ViewApp, ColourModesCutAwayAndCameraControlsDraw) {
   ViewApp app(tiny_options(640, 400));
   ASSERT_TRUE(frames_until(app, [&] { return app.engine_ready(); }));
