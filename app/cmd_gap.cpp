@@ -39,7 +39,7 @@ std::string default_cache() {
 struct SimArgs {
   std::string scene, fidelity = "fast", effects, cache, engine;
   std::vector<std::string> sets;
-  int replicates = 1, baseline_replicates = 2, grid = 2, jobs = 0, threads = 1;
+  int replicates = 1, baseline_replicates = 3, grid = 2, jobs = 0, threads = 1;
   long long seed = 1;
   batch::SchedulerArgs sched;
 };
@@ -49,10 +49,10 @@ void add_sim_options(CLI::App* c, SimArgs& a, bool scene_required, bool seed_opt
   if (scene_required) o->required();
   c->add_option("--set", a.sets, "override a scene key of the model, KEY=VALUE (repeatable)");
   c->add_option("--effects", a.effects, "candidate effects, comma separated (default: all; see `gap effects`)");
-  c->add_option("--fidelity", a.fidelity, "fast (a tiny domain: 150 clumps, 10 D layer) | paper (the scene as given)");
+  c->add_option("--fidelity", a.fidelity, "fast (a tiny domain: 150 clumps, 5 D wide, 10 D layer) | paper (the scene as given)");
   c->add_option("--replicates", a.replicates, "seeds per effect strength and per shrink point (default 1)")
       ->check(CLI::Range(1, 100));
-  c->add_option("--baseline-replicates", a.baseline_replicates, "seeds of the baseline, for the noise (default 2)")
+  c->add_option("--baseline-replicates", a.baseline_replicates, "seeds of the baseline, for the noise (default 3)")
       ->check(CLI::Range(2, 100));
   c->add_option("--grid", a.grid, "strengths simulated per effect besides the baseline's (default 2)")
       ->check(CLI::Range(1, 20));
@@ -99,8 +99,9 @@ void add_gap(CLI::App& app) {
     for (const auto& e : gap::effects()) {
       std::string keys;
       for (const auto& k : e.keys) keys += (keys.empty() ? "" : ",") + k;
-      std::printf("%-20s %-28s off %-8g range [%g, %g]%s%s  %s\n", e.name.c_str(), keys.c_str(), e.off, e.lo, e.hi,
-                  e.log_scale ? " log" : "", e.discrete ? " discrete" : "", e.strength_doc.c_str());
+      std::printf("%-20s %-28s off %-8g range [%g, %g]%s%s%s  %s\n", e.name.c_str(), keys.c_str(), e.off, e.lo, e.hi,
+                  e.log_scale ? " log" : "", e.discrete ? " discrete" : "",
+                  e.default_candidate ? "" : " (not a default candidate: --effects NAME or all)", e.strength_doc.c_str());
     }
     std::printf("(air drag: not an engine feature yet)\n");
   });
@@ -156,14 +157,14 @@ void add_gap(CLI::App& app) {
   auto so = std::make_shared<gap::SelftestOptions>();
   auto sout = std::make_shared<std::string>();
   auto shidden = std::make_shared<std::string>();
-  auto sgaps = std::make_shared<std::vector<double>>(std::vector<double>{1.5, 2.5});
+  auto sgaps = std::make_shared<std::vector<double>>(std::vector<double>{1.5, 2.5, 2.0});
   auto sseed = std::make_shared<unsigned long long>(1);
   CLI::App* st = gapc->add_subcommand("selftest", "blind check: a hidden effect and strength, synthetic data, the diagnosis not told");
   st->add_option("--trials", so->trials, "trials (default 2)")->check(CLI::Range(1, 1000));
   st->add_option("--seed", *sseed, "seed of the hidden draws and the noise (default 1)");
   add_sim_options(st, *sa, false, false);
   st->add_option("--hidden", *shidden, "effects that may be hidden (default: the candidates)");
-  st->add_option("--gaps", *sgaps, "gaps of the synthetic data; the last is withheld (default 1.5 2.5)");
+  st->add_option("--gaps", *sgaps, "gaps of the synthetic data; the last is withheld (default 1.5 2.5 2.0)");
   st->add_option("--noise", so->noise_rel, "relative measurement noise (default 0.03)");
   st->add_option("--truth-replicates", so->truth_replicates, "seeds of each hidden-truth simulation (default 2)")
       ->check(CLI::Range(1, 100));

@@ -177,7 +177,7 @@ std::vector<bool> withheld_mask(const Observations& o, const std::string& spec, 
 Diagnosis diagnose(const Observations& real, const scene::Scene& base, const DiagnoseOptions& opt_in, Simulator& sim) {
   DiagnoseOptions opt = opt_in;
   if (opt.effects.empty())
-    for (const auto& e : effects()) opt.effects.push_back(&e);
+    opt.effects = parse_effect_list("");  // the default candidates
   opt.baseline_replicates = std::max(2, opt.baseline_replicates);
   opt.replicates = std::max(1, opt.replicates);
   const size_t N = real.items.size();
@@ -214,6 +214,14 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
   // baseline and its noise
   std::vector<double> m0, sd;
   sim_stats(real, sim.run(scenes_for(base, opt.baseline_replicates, false), "baseline"), m0, sd);
+  if (opt.pool_noise) {  // one spread per observable (and profile point, speed) over the gaps
+    std::vector<std::string> grp(N);
+    for (size_t i = 0; i < N; ++i) {
+      const auto& ob = real.items[i];
+      grp[i] = ob.observable + (ob.at_over_D ? "@" + g(*ob.at_over_D) : "") + ",U=" + g(ob.speed);
+    }
+    sd = pooled_sd(grp, sd);
+  }
   std::vector<bool> valid(N), calib(N), held(N);
   for (size_t i = 0; i < N; ++i) {
     valid[i] = std::isfinite(m0[i]);
@@ -233,6 +241,13 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
   int n_cal = 0, n_held = 0, n_valid = 0;
   const double chi2_cal0 = chi2_over(z0, calib, &n_cal), chi2_held0 = chi2_over(z0, held, &n_held);
   const double chi2_all0 = chi2_over(z0, valid, &n_valid);
+  // The baseline judged with the sigma_sim of an R-seed point: what a re-simulation (R seeds)
+  // is compared with. Comparing it with chi2_cal0 instead would credit a re-simulation for its
+  // larger error bar alone (a one-seed re-run of the baseline itself "beat" the baseline).
+  std::vector<double> z0R(N, kNaN);
+  for (size_t i = 0; i < N; ++i)
+    if (valid[i]) z0R[i] = z_score(y[i], sy[i], m0[i], eR[i]);
+  const double chi2_cal0R = chi2_over(z0R, calib), chi2_held0R = chi2_over(z0R, held);
   if (n_cal == 0) throw InputError("no calibration observation could be simulated (all unavailable or withheld)");
 
   nlohmann::json rep;
@@ -241,8 +256,9 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
   rep["n_calibration"] = n_cal;
   rep["n_withheld"] = n_held;
   rep["withheld"] = wdesc;
-  rep["noise_model"] = "sigma_sim = sd over " + std::to_string(opt.baseline_replicates) +
-                       " baseline seeds / sqrt(replicates of the point)";
+  rep["noise_model"] = "sigma_sim = sd over " + std::to_string(opt.baseline_replicates) + " baseline seeds" +
+                       (opt.pool_noise ? " (variance pooled over the conditions per observable)" : "") +
+                       " / sqrt(replicates of the point)";
 
   // --- localisation
   std::vector<size_t> order;
@@ -349,6 +365,36 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
   const bool none_best = cands.empty() || bics[0] <= cands[rank[0]].bic_v;
   Diagnosis d;
   const Cand* best = none_best ? nullptr : &cands[rank[0]];
+  // Confirmation before blaming an effect: the fit rests on responses of R seeds per strength,
+  // whose noise a fit can chase (found: on data made with rolling resistance, fines fitted to
+  // chi^2 21.6 against rolling's 27.2, and re-simulated at its fitted strength gave 123, worse
+  // than the baseline's 76). So the leading candidates are re-simulated at their fitted
+  // strengths in BIC order, and the first whose re-simulated calibration chi^2 still beats the
+  // baseline by its BIC penalty is blamed. Costs R x conditions runs per candidate tried (the
+  // shrink below then comes from the cache); withheld data take no part in the choice.
+  nlohmann::json tried = nlohmann::json::array();
+  if (best && opt.resimulate_shrink && opt.confirm_candidates > 0) {
+    best = nullptr;
+    for (size_t q = 0; q < rank.size() && q < static_cast<size_t>(opt.confirm_candidates); ++q) {
+      const Cand& c = cands[rank[q]];
+      if (c.bic_v >= bics[0]) break;  // not even its interpolated fit beats the baseline
+      std::vector<double> m, unused;
+      sim_stats(real, sim.run(scenes_for(with_effect(base, *c.e, c.fit.strength), opt.replicates, false),
+                              "confirm " + c.e->name), m, unused);
+      std::vector<double> z(N, kNaN);
+      for (size_t i = 0; i < N; ++i)
+        if (valid[i] && std::isfinite(m[i])) z[i] = z_score(y[i], sy[i], m[i], eR[i]);
+      const double c2 = chi2_over(z, calib);
+      const bool ok = bic(c2, 1, n_cal) < bic(chi2_cal0R, 0, n_cal);
+      tried.push_back({{"effect", c.e->name}, {"strength", c.fit.strength}, {"chi2_interpolated", c.fit.chi2},
+                       {"chi2_resimulated", c2}, {"confirmed", ok}});
+      if (ok) {
+        best = &c;
+        break;
+      }
+    }
+  }
+  rep["confirmation"] = tried;
   d.best_effect = best ? best->e->name : "none";
   d.best_strength = best ? best->fit.strength : 0;
   nlohmann::json attr = nlohmann::json::array();
@@ -429,8 +475,9 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
     sh["effect"] = best->e->name;
     sh["strength"] = best->fit.strength;
     sh["resimulated"] = resim;
-    sh["calibration"] = part(calib, chi2_cal0);
-    if (n_held > 0) sh["withheld"] = part(held, chi2_held0);
+    // before and after with the same sigma_sim (of R seeds), so the shrink is the model's
+    sh["calibration"] = part(calib, resim ? chi2_cal0R : chi2_cal0);
+    if (n_held > 0) sh["withheld"] = part(held, resim ? chi2_held0R : chi2_held0);
     else sh["withheld"] = nullptr;
     // predicted by the interpolated response (calibration)
     sh["predicted_calibration_chi2"] = best->fit.chi2;
@@ -452,7 +499,9 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
     }
     sh["over_fitting"] = over;
   } else {
-    sh = {{"effect", "none"}, {"note", "no candidate effect lowers the BIC below the baseline's"}};
+    sh = {{"effect", "none"},
+          {"note", tried.empty() ? "no candidate effect lowers the BIC below the baseline's"
+                                 : "no candidate's fit was confirmed by re-simulation (see confirmation)"}};
   }
   rep["shrink"] = sh;
   d.report = rep;
@@ -535,7 +584,9 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
     if (sh["over_fitting"]) md << " **Over-fitting**: the withheld gap shrinks far less than the calibration gap.";
     md << "\n";
   } else {
-    md << "No candidate lowers the BIC below the baseline: the gap is not explained by the candidates tried.\n";
+    md << (tried.empty() ? "No candidate lowers the BIC below the baseline: the gap is not explained by the candidates tried.\n"
+                         : "No candidate's fit held when re-simulated at its fitted strength (see `confirmation` in "
+                           "gap_report.json): the gap is not explained by the candidates tried.\n");
   }
   d.markdown = md.str();
   d.files.add("gap_report.json", rep.dump(2) + "\n");

@@ -24,12 +24,18 @@ namespace spreadlab::gap {
 struct DiagnoseOptions {
   std::vector<const Effect*> effects;  // empty = all
   int replicates = 1;                  // seeds per effect grid point and per shrink point
-  int baseline_replicates = 2;         // seeds of the baseline (noise estimate), >= 2
+  int baseline_replicates = 3;         // seeds of the baseline (noise estimate), >= 2 (3: two degrees of freedom)
   int grid_points = 2;                 // strengths per effect besides the baseline's
   std::string withhold;                // "gap_over_D=2.5,3.0" | "speed=..." | "observable=a,b"; "" = default
   long long seed = 1;                  // first replicate seed
   bool resimulate_shrink = true;       // false: shrink from the interpolated response only
   double confound_correlation = 0.9;
+  // The baseline variance of an observable pooled over the conditions (stats.h pooled_sd):
+  // C (B - 1) degrees of freedom instead of B - 1 per point.
+  bool pool_noise = true;
+  // Leading candidates re-simulated at their fitted strengths before one is blamed (0 = blame
+  // the best interpolated fit unconfirmed); only with resimulate_shrink.
+  int confirm_candidates = 3;
 };
 
 // What the withheld split chose, per observation.

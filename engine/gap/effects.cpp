@@ -69,8 +69,15 @@ std::vector<Effect> make_table() {
     e.baseline = [](const Scene&) { return 1.0; };
     t.push_back(e);
   }
-  // 8.7 capillary bridges (Willett et al. 2000, engine/contact/capillary.cpp)
-  t.push_back(key_effect("capillary", "contact.liquid_volume", "liquid volume per bridge (m^3)", 0.0, 0.0, 2e-16));
+  // 8.7 capillary bridges (Willett et al. 2000, engine/contact/capillary.cpp). Not a default
+  // candidate: the bridge force at contact, 2 pi R* sigma (3.4e-6 N for water), is ~3000 x a
+  // 30 um particle's weight whatever the volume, and blows up the fast tier's time step (the
+  // volume only sets the rupture distance); it needs its own dt check before it can be scanned.
+  {
+    Effect e = key_effect("capillary", "contact.liquid_volume", "liquid volume per bridge (m^3)", 0.0, 0.0, 2e-16);
+    e.default_candidate = false;
+    t.push_back(e);
+  }
   // 8.8 base friction
   {
     Effect e = key_effect("base_friction", "walls.base_friction", "particle-base friction coefficient (-)", 0.5, 0.1, 1.0);
@@ -124,7 +131,8 @@ std::vector<std::string> effect_names() {
 std::vector<const Effect*> parse_effect_list(const std::string& csv) {
   std::vector<const Effect*> out;
   if (csv.empty() || csv == "all") {
-    for (const auto& e : effects()) out.push_back(&e);
+    for (const auto& e : effects())
+      if (csv == "all" || e.default_candidate) out.push_back(&e);
     return out;
   }
   std::stringstream ss(csv);

@@ -34,6 +34,9 @@ struct Effect {
   double lo = 0, hi = 1;            // plausible range of the strength
   bool log_scale = false;           // responses are interpolated in log(strength)
   bool discrete = false;            // only the grid points exist (e.g. spheres vs clumps)
+  // Tried when no --effects list is given. Off for an effect whose range the default tier
+  // cannot simulate (capillary: see effects.cpp); it stays available by name.
+  bool default_candidate = true;
   // Sets the keys of `scene` for strength s. The scene passed is the baseline as given, so an
   // effect may read it (stiffness: a multiple of the scene's E).
   std::function<void(scene::Scene&, double s)> apply;
@@ -49,7 +52,8 @@ struct Effect {
 const std::vector<Effect>& effects();
 const Effect* find_effect(const std::string& name);
 std::vector<std::string> effect_names();
-// Parses "a,b,c" (or "all"/""); InputError listing the known names for an unknown one.
+// Parses "a,b,c"; "" = the default candidates, "all" = every effect; InputError listing the
+// known names for an unknown one.
 std::vector<const Effect*> parse_effect_list(const std::string& csv);
 // The scene with effect e at strength s (the other effects as in base).
 scene::Scene with_effect(const scene::Scene& base, const Effect& e, double s);

@@ -144,7 +144,9 @@ void write_observations(const std::string& path, const Observations& o) {
 }
 
 const std::vector<double>& profile_points(const std::string& observable) {
-  static const std::vector<double> before{0.5, 1.0, 2.0}, under{-7.0, -3.0, 1.0, 5.0}, none;
+  // before: 1.5 D too, the middle of the shear zone above the base (u/U rises from ~0.1 at 0.5 D
+  // to ~1 at 2 D at the fast tier), where friction and cohesion change the profile most
+  static const std::vector<double> before{0.5, 1.0, 1.5, 2.0}, under{-7.0, -3.0, 1.0, 5.0}, none;
   if (observable == "ux_before_blade") return before;
   if (observable == "ux_under_blade") return under;
   return none;

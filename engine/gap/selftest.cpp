@@ -42,8 +42,7 @@ Observations synthetic_observations(const std::vector<RunObservables>& runs, dou
 SelftestResult selftest(const scene::Scene& base, const SelftestOptions& opt, Simulator& sim, const std::string& trial_dir) {
   const auto t_start = std::chrono::steady_clock::now();
   std::vector<const Effect*> cands = opt.diagnose.effects;
-  if (cands.empty())
-    for (const auto& e : effects()) cands.push_back(&e);
+  if (cands.empty()) cands = parse_effect_list("");  // the default candidates
   std::vector<const Effect*> hidden = opt.hidden.empty() ? cands : opt.hidden;
   std::mt19937_64 rng(opt.seed);
   nlohmann::json trials = nlohmann::json::array();

@@ -17,7 +17,10 @@ namespace spreadlab::gap {
 struct SelftestOptions {
   int trials = 2;
   unsigned long long seed = 1;
-  std::vector<double> gaps{1.5, 2.5};   // conditions of the synthetic data (the last is withheld)
+  // Conditions of the synthetic data; the LAST is withheld. Default: calibrate on 1.5 and 2.5 D,
+  // predict 2.0 D (two calibration gaps let an effect's gap dependence enter the fit; the bed
+  // is shared by every gap of a seed, so a gap costs only the spreading).
+  std::vector<double> gaps{1.5, 2.5, 2.0};
   double speed = 0.08;
   int truth_replicates = 2;             // seeds of each hidden-truth simulation
   double noise_rel = 0.03;              // measurement noise: relative sd ...

@@ -5,6 +5,8 @@
 #include <filesystem>
 
 #include "engine/analysis/csv.h"
+#include "engine/gap/bed_waves.h"
+#include "engine/scene/bed.h"
 #include "engine/util/atomic_file.h"
 #include "engine/util/errors.h"
 
@@ -17,8 +19,13 @@ std::string self_exe() { return batch::self_exe(); }
 void apply_fidelity(scene::Scene& s, const std::string& f) {
   if (f == "paper") return;
   if (f != "fast") throw InputError("--fidelity: unknown tier '" + f + "' (known: fast, paper)");
+  // A narrow periodic strip (5 D) with a short pour region (4 D), so that 150 clumps make a heap
+  // ~3 D high that the blade really pushes at gaps of 1.5-2.5 D. (At the scene's 10 D x 12 D the
+  // same clumps poured a bed 0.9 D thick, under every gap: the blade skimmed it, 149 of 150
+  // clumps stayed where they were poured, and no effect moved the observables beyond noise.)
   for (const char* a : {"powder.clumps=150", "run.layer_length_over_D=10", "run.analysis_length_over_D=8",
-                        "domain.length_over_D=40", "output.checkpoint_minutes=1000", "output.snapshot_interval_over_t0=1000"})
+                        "domain.length_over_D=40", "domain.width_over_D=5", "bed.heap_length_over_D=4",
+                        "output.checkpoint_minutes=1000", "output.snapshot_interval_over_t0=1000"})
     s.set(a);
 }
 
@@ -95,59 +102,71 @@ std::vector<RunObservables> EngineSimulator::run(const std::vector<scene::Scene>
   else
     std::fprintf(stderr, "gap: %s: %zu simulations (%zu cached) as a %s job array\n", what.c_str(), todo.size(), cached,
                  sched_->name().c_str());
-  std::vector<batch::Task> tasks;
+  // runs sharing an uncached bed: one pours it first, the others start after (bed_waves.h)
+  std::vector<std::string> bed_keys;
+  std::vector<bool> bed_cached;
   for (const size_t i : todo) {
-    const std::string dir = fs::absolute(entry_dir(scenes[i])).string();
-    fs::create_directories(dir);
-    write_file_atomic(dir + "/scene.toml", scenes[i].to_toml());
-    batch::Task t;
-    t.name = scenes[i].hash_of({""});
-    t.log = dir + "/run.log";
-    t.append_log = false;
-    t.commands.push_back({exe_, "run", dir + "/scene.toml", "--out", dir + "/run", "--threads", std::to_string(threads_), "--quiet"});
-    tasks.push_back(std::move(t));
+    const bool shared = scenes[i].flag("bed.cache");
+    bed_keys.push_back(shared ? scene::bed_cache_key(scenes[i]) : "");
+    bed_cached.push_back(shared && fs::exists(scene::bed_cache_path(scenes[i])));
   }
   size_t done = 0;
   std::string error;
   const auto t_start = std::chrono::steady_clock::now();
-  batch::Events ev;
-  ev.stop = [&] { return error.empty() ? 0 : 1; };  // after a failure: start nothing more
-  ev.finished = [&](size_t k, const batch::TaskResult& res) {
-    const size_t i = todo[k];
-    const std::string dir = entry_dir(scenes[i]);
-    std::string err;
-    RunObservables r;
-    if (res.code != 0) {
-      err = "simulation failed (" + (res.code < 0 ? std::string("ended without a result") : "exit " + std::to_string(res.code)) +
-            ", log " + dir + "/run.log" + (res.note.empty() ? "" : ", " + res.note) + "): " + tail_of(dir + "/run.log");
-    } else {
-      try {
-        r = observe_run_dir(dir + "/run");
-        write_file_atomic(dir + "/observables.json", to_json(r).dump(1) + "\n");
-        if (!keep_) {
-          std::error_code ec;
-          fs::remove_all(dir + "/run/snapshots", ec);
+  for (const auto& wave_pos : bed_waves(bed_keys, bed_cached)) {
+    std::vector<size_t> wave;
+    for (const size_t p : wave_pos) wave.push_back(todo[p]);
+    std::vector<batch::Task> tasks;
+    for (const size_t i : wave) {
+      const std::string dir = fs::absolute(entry_dir(scenes[i])).string();
+      fs::create_directories(dir);
+      write_file_atomic(dir + "/scene.toml", scenes[i].to_toml());
+      batch::Task t;
+      t.name = scenes[i].hash_of({""});
+      t.log = dir + "/run.log";
+      t.append_log = false;
+      t.commands.push_back({exe_, "run", dir + "/scene.toml", "--out", dir + "/run", "--threads", std::to_string(threads_), "--quiet"});
+      tasks.push_back(std::move(t));
+    }
+    batch::Events ev;
+    ev.stop = [&] { return error.empty() ? 0 : 1; };  // after a failure: start nothing more
+    ev.finished = [&](size_t k, const batch::TaskResult& res) {
+      const size_t i = wave[k];
+      const std::string dir = entry_dir(scenes[i]);
+      std::string err;
+      RunObservables r;
+      if (res.code != 0) {
+        err = "simulation failed (" + (res.code < 0 ? std::string("ended without a result") : "exit " + std::to_string(res.code)) +
+              ", log " + dir + "/run.log" + (res.note.empty() ? "" : ", " + res.note) + "): " + tail_of(dir + "/run.log");
+      } else {
+        try {
+          r = observe_run_dir(dir + "/run");
+          write_file_atomic(dir + "/observables.json", to_json(r).dump(1) + "\n");
+          if (!keep_) {
+            std::error_code ec;
+            fs::remove_all(dir + "/run/snapshots", ec);
+          }
+        } catch (const std::exception& e) {
+          err = std::string("analysis of ") + dir + "/run failed: " + e.what();
         }
-      } catch (const std::exception& e) {
-        err = std::string("analysis of ") + dir + "/run failed: " + e.what();
       }
-    }
-    if (!err.empty()) {
-      if (error.empty()) error = err;
-      return;
-    }
-    out[i] = r;
-    ++done;
-    ++runs_;
-    seconds_per_run_ = seconds_per_run_ == 0 ? res.seconds : 0.7 * seconds_per_run_ + 0.3 * res.seconds;
-    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-    const double eta = (el / done) * (todo.size() - done);
-    std::fprintf(stderr, "gap: %s: %zu/%zu done (%zu cached), elapsed %.0f s, ETA %.0f s\n", what.c_str(), done,
-                 todo.size(), cached, el, eta);
-  };
-  const bool all = sched_->run(tasks, ev);
-  if (!all && error.empty()) throw std::runtime_error("gap: " + what + ": the simulations did not all end");
-  if (!error.empty()) throw std::runtime_error(error);
+      if (!err.empty()) {
+        if (error.empty()) error = err;
+        return;
+      }
+      out[i] = r;
+      ++done;
+      ++runs_;
+      seconds_per_run_ = seconds_per_run_ == 0 ? res.seconds : 0.7 * seconds_per_run_ + 0.3 * res.seconds;
+      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+      const double eta = (el / done) * (todo.size() - done);
+      std::fprintf(stderr, "gap: %s: %zu/%zu done (%zu cached), elapsed %.0f s, ETA %.0f s\n", what.c_str(), done,
+                   todo.size(), cached, el, eta);
+    };
+    const bool all = sched_->run(tasks, ev);
+    if (!all && error.empty()) throw std::runtime_error("gap: " + what + ": the simulations did not all end");
+    if (!error.empty()) throw std::runtime_error(error);
+  }
   return out;
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <limits>
 
 namespace spreadlab::gap {
@@ -151,5 +152,20 @@ double cosine_similarity(const std::vector<double>& a, const std::vector<double>
     bb += b[i] * b[i];
   }
   return aa > 0 && bb > 0 ? ab / std::sqrt(aa * bb) : 0.0;
+}
+}  // namespace spreadlab::gap
+
+namespace spreadlab::gap {
+std::vector<double> pooled_sd(const std::vector<std::string>& group, const std::vector<double>& sd) {
+  std::map<std::string, std::pair<double, int>> var;
+  for (size_t i = 0; i < sd.size(); ++i)
+    if (std::isfinite(sd[i])) {
+      var[group[i]].first += sd[i] * sd[i];
+      var[group[i]].second++;
+    }
+  std::vector<double> out(sd.size(), std::nan(""));
+  for (size_t i = 0; i < sd.size(); ++i)
+    if (auto it = var.find(group[i]); it != var.end()) out[i] = std::sqrt(it->second.first / it->second.second);
+  return out;
 }
 }  // namespace spreadlab::gap

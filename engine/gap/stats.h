@@ -49,3 +49,12 @@ namespace spreadlab::gap {
 // Uncentred correlation (cosine of the angle) of two signatures; 0 when either is zero.
 double cosine_similarity(const std::vector<double>& a, const std::vector<double>& b);
 }  // namespace spreadlab::gap
+
+namespace spreadlab::gap {
+// Pooled standard deviation: items with the same group (an observable at one profile point,
+// over the conditions) share sqrt(mean of their variances); NaN items are left out of the mean
+// and get the pool. With B seeds at C conditions the pool has C (B - 1) degrees of freedom
+// instead of B - 1: the spread of 3 seeds at one gap alone can be 10x off (found: a layer solid
+// fraction sd of 0.002 at 2.0 D against 0.037 at 1.5 D, which made withheld z of -20).
+std::vector<double> pooled_sd(const std::vector<std::string>& group, const std::vector<double>& sd);
+}  // namespace spreadlab::gap

@@ -66,6 +66,8 @@ void insert_clumps(const Scene& s, const CaseParams& c, World& world) {
   st.blade.lift_speed = s.num("blade.lift_speed");
 }
 
+std::string bed_cache_path(const Scene& s) { return bed_cache_dir(s) + "/bed-" + bed_cache_key(s) + ".state"; }
+
 std::string bed_partial_path(const Scene& s) { return bed_cache_dir(s) + "/bed-" + bed_cache_key(s) + ".partial"; }
 
 namespace {
@@ -181,7 +183,7 @@ BedInfo make_bed(const Scene& s, const CaseParams& c, World& world, const BedOpt
   const auto t_wall = std::chrono::steady_clock::now();
   const bool use_cache = s.flag("bed.cache");
   if (use_cache) {
-    info.cache_path = bed_cache_dir(s) + "/bed-" + bed_cache_key(s) + ".state";
+    info.cache_path = bed_cache_path(s);
     if (load_cached_bed(info.cache_path, world, info)) return info;
   }
   const std::string partial = bed_partial_path(s);

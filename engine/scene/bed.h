@@ -42,6 +42,8 @@ struct BedOptions {
 // The key of the bed cache for this scene.
 std::string bed_cache_key(const Scene& s);
 std::string bed_cache_dir(const Scene& s);
+// The cached bed's file (cache_dir/bed-KEY.state).
+std::string bed_cache_path(const Scene& s);
 // Where a partial pour of this scene is saved (in the cache folder, cache on or off).
 std::string bed_partial_path(const Scene& s);
 

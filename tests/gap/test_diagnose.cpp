@@ -10,16 +10,13 @@
 #include "engine/gap/diagnose.h"
 #include "engine/gap/selftest.h"
 #include "engine/util/errors.h"
+#include "tests/gap/fast_scene.h"
 
 using namespace spreadlab;
 
 namespace {
 
-scene::Scene base() {
-  scene::Scene s = scene::Scene::load(std::string(SPREADLAB_SOURCE_DIR) + "/assets/scenes/ci.toml");
-  gap::apply_fidelity(s, "fast");
-  return s;
-}
+scene::Scene base() { return fast_ci_scene(); }
 
 // Observables as functions of (log cohesion c, rolling r, gap g). `identical`: rolling has the
 // same signature as cohesion (r = 0.1 acts like log c = 1).
@@ -185,4 +182,41 @@ TEST(Selftest, BlindTrialsWithAnAnalyticSimulatorNameTheHiddenEffectAndReuseTheR
     EXPECT_TRUE(t.contains("hidden_strength"));
     EXPECT_TRUE(t.contains("withheld_shrink"));
   }
+}
+
+// An engine whose cohesion response holds only at the simulated grid strengths: a fit between
+// them is a promise the re-simulation breaks, and the confirmation must refuse to blame it.
+class GridOnlyCohesion : public Mock {
+ public:
+  std::vector<gap::RunObservables> run(const std::vector<scene::Scene>& scenes, const std::string& what) override {
+    std::vector<scene::Scene> v = scenes;
+    for (auto& s : v) {
+      const double c = s.num("material.cohesion_multiplier");
+      if (std::abs(c - 0.5) > 1e-9 && std::abs(c - 1.0) > 1e-9 && std::abs(c - 8.0) > 1e-9)
+        s.set_value("material.cohesion_multiplier", 1.0, "test");
+    }
+    return Mock::run(v, what);
+  }
+};
+
+TEST(Diagnose, AnEffectWhoseFitIsNotReproducedByReSimulationIsNotBlamed) {
+  const scene::Scene s = base();
+  Mock truth_sim;
+  const auto real = truth(truth_sim, gap::with_effect(s, *gap::find_effect("cohesion"), 3.0), {1.5, 2.5});
+  gap::DiagnoseOptions o;
+  o.effects = gap::parse_effect_list("cohesion");
+  o.baseline_replicates = 3;
+  o.withhold = "none";
+  GridOnlyCohesion flaky;
+  const gap::Diagnosis d = gap::diagnose(real, s, o, flaky);
+  EXPECT_EQ(d.best_effect, "none");
+  ASSERT_EQ(d.report["confirmation"].size(), 1u);
+  EXPECT_EQ(d.report["confirmation"][0]["effect"], "cohesion");
+  EXPECT_FALSE(d.report["confirmation"][0]["confirmed"].get<bool>());
+  // the same data with an engine that does reproduce it: confirmed and blamed
+  Mock good;
+  const gap::Diagnosis d2 = gap::diagnose(real, s, o, good);
+  EXPECT_EQ(d2.best_effect, "cohesion");
+  ASSERT_GE(d2.report["confirmation"].size(), 1u);
+  EXPECT_TRUE(d2.report["confirmation"].back()["confirmed"].get<bool>());
 }

@@ -291,3 +291,13 @@ TEST(EffectSphericity, SpheresModeGivesOneVolumeEquivalentSpherePerClump) {
   }
   EXPECT_GT(multi, 0);
 }
+
+TEST(EffectRegistry, DefaultCandidatesLeaveOutCapillaryWhichStaysAvailableByName) {
+  const auto def = gap::parse_effect_list("");
+  const auto all = gap::parse_effect_list("all");
+  EXPECT_EQ(all.size(), gap::effects().size());
+  EXPECT_EQ(def.size() + 1, all.size());
+  for (const auto* e : def) EXPECT_NE(e->name, "capillary");
+  ASSERT_EQ(gap::parse_effect_list("capillary").size(), 1u);
+  EXPECT_FALSE(gap::parse_effect_list("capillary")[0]->default_candidate);
+}

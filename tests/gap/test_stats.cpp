@@ -105,3 +105,14 @@ TEST(Stats, CorrelationOfIdenticalSignaturesIsOne) {
   EXPECT_LT(cosine_similarity(a, c), 0.5);
   EXPECT_EQ(cosine_similarity(a, {0, 0, 0, 0}), 0.0);
 }
+
+TEST(Stats, PooledSdIsTheRootMeanVariancePerGroupAndFillsMissingPoints) {
+  const std::vector<std::string> grp{"a", "a", "b", "a", "b"};
+  const std::vector<double> sd{1.0, 7.0, 2.0, std::nan(""), 2.0};
+  const auto p = pooled_sd(grp, sd);
+  EXPECT_NEAR(p[0], 5.0, 1e-12);  // sqrt((1 + 49) / 2)
+  EXPECT_NEAR(p[1], 5.0, 1e-12);
+  EXPECT_NEAR(p[3], 5.0, 1e-12);  // a point without its own spread gets the pool
+  EXPECT_NEAR(p[2], 2.0, 1e-12);
+  EXPECT_NEAR(p[4], 2.0, 1e-12);
+}
