@@ -202,11 +202,15 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
     y[i] = real.items[i].value;
     sy[i] = real.items[i].sigma;
   }
-  auto scenes_for = [&](const scene::Scene& s, int reps, bool calib_only) {
+  // first_seed: the baseline and the responses use opt.seed...; the confirmation and the shrink
+  // use seeds of their own (kFreshSeeds), so that a fit at a simulated strength (a range edge) is
+  // checked on new runs, not on the very runs it was fitted to.
+  constexpr long long kFreshSeeds = 1000;
+  auto scenes_for = [&](const scene::Scene& s, int reps, bool calib_only, long long first_seed = 0) {
     std::vector<scene::Scene> v;
     for (const auto& c : conds) {
       if (calib_only && !c.calibration) continue;
-      for (int r = 0; r < reps; ++r) v.push_back(condition_scene(s, c.gap, c.speed, opt.seed + r));
+      for (int r = 0; r < reps; ++r) v.push_back(condition_scene(s, c.gap, c.speed, opt.seed + first_seed + r));
     }
     return v;
   };
@@ -379,7 +383,7 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
       const Cand& c = cands[rank[q]];
       if (c.bic_v >= bics[0]) break;  // not even its interpolated fit beats the baseline
       std::vector<double> m, unused;
-      sim_stats(real, sim.run(scenes_for(with_effect(base, *c.e, c.fit.strength), opt.replicates, false),
+      sim_stats(real, sim.run(scenes_for(with_effect(base, *c.e, c.fit.strength), opt.replicates, false, kFreshSeeds),
                               "confirm " + c.e->name), m, unused);
       std::vector<double> z(N, kNaN);
       for (size_t i = 0; i < N; ++i)
@@ -456,7 +460,8 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
     bool resim = opt.resimulate_shrink;
     if (resim) {
       std::vector<double> unused;
-      sim_stats(real, sim.run(scenes_for(with_effect(base, *best->e, best->fit.strength), opt.replicates, false), "shrink"),
+      sim_stats(real, sim.run(scenes_for(with_effect(base, *best->e, best->fit.strength), opt.replicates, false, kFreshSeeds),
+                         "shrink"),
                 m1, unused);
       e1 = eR;
     } else {
