@@ -41,7 +41,7 @@ struct ViewArgs {
   std::string screenshot;
   std::string render_scale = "auto";
   double orbit_deg = 0;
-  double target_fps = 20;
+  double target_fps = 24;  // above the 20 fps to keep: the auto scale hovers around its target
 };
 
 void add_view(CLI::App& app) {

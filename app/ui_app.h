@@ -47,7 +47,7 @@ struct ViewAppOptions {
   // Dynamic resolution of the 3-D scene (render_scale.h): nullopt = auto, chosen each frame
   // toward target_fps; a number = that fixed fraction of the window size (1: full resolution).
   std::optional<float> render_scale;
-  double target_fps = 20.0;
+  double target_fps = 24.0;  // aims above 20 fps: the auto scale hovers around its target
 };
 
 // The default scene: assets/scenes/demo.toml if present, else ci.toml (cwd, then the source tree).
@@ -253,7 +253,7 @@ class ViewApp {
   render::RenderScaleController scale_ctl_;
   bool scale_auto_ = true;
   float scale_fixed_ = 1.f;
-  double target_fps_ = 20.0;
+  double target_fps_ = 24.0;
   float scale_drawn_ = 1.f;
   bool skip_scale_sample_ = false;  // the last frame was a full-resolution screenshot
 
