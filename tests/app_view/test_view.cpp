@@ -27,10 +27,15 @@
 #include "render/colour_map.h"
 #include "render/engine_view/snapshot_view.h"
 #include "render/image_io.h"
+#include "../pixels.h"
 
 namespace fs = std::filesystem;
 using namespace spreadlab;
 using namespace spreadlab::app;
+using spreadlab::test::Image;
+using spreadlab::test::near;
+using spreadlab::test::shade_of;
+using spreadlab::test::to8;
 using Clock = std::chrono::steady_clock;
 
 namespace {
@@ -115,35 +120,6 @@ bool frames_until(ViewApp& app, const std::function<bool()>& done, double timeou
 bool in_phase(ViewApp& app, EnginePhase p) {
   const auto f = app.engine_frame();
   return f && f->phase == p;
-}
-
-struct Image {
-  int w = 0, h = 0;
-  std::vector<uint8_t> px;
-  std::array<int, 3> at(int x, int y) const {
-    x = std::clamp(x, 0, w - 1);
-    y = std::clamp(y, 0, h - 1);
-    const size_t i = (static_cast<size_t>(y) * w + x) * 4;
-    return {px[i], px[i + 1], px[i + 2]};
-  }
-};
-
-std::array<int, 3> to8(const render::Rgb& c) {
-  return {int(std::lround(c[0] * 255)), int(std::lround(c[1] * 255)), int(std::lround(c[2] * 255))};
-}
-bool near(const std::array<int, 3>& a, const std::array<int, 3>& b, int tol) {
-  for (int k = 0; k < 3; ++k)
-    if (std::abs(a[size_t(k)] - b[size_t(k)]) > tol) return false;
-  return true;
-}
-// Same hue family: the shaded colour is the base colour times a factor.
-bool shade_of(const std::array<int, 3>& px, const render::Rgb& base, float tol) {
-  const float sum_b = base[0] + base[1] + base[2];
-  const float sum_p = float(px[0] + px[1] + px[2]) / 255.f;
-  if (sum_p < 0.05f) return false;
-  for (int k = 0; k < 3; ++k)
-    if (std::fabs(float(px[size_t(k)]) / 255.f / sum_p - base[size_t(k)] / sum_b) > tol) return false;
-  return true;
 }
 
 // The scene in an image of the whole window: the background is the most common pixel, the

@@ -21,38 +21,18 @@
 #include "render/image_io.h"
 #include "render/shaders.h"
 #include "render/synthetic_scene.h"
+#include "../pixels.h"
 
 using namespace spreadlab::render;
+using spreadlab::test::Image;
+using spreadlab::test::near;
+using spreadlab::test::shade_of;
+using spreadlab::test::to8;
 namespace fs = std::filesystem;
 
 namespace {
 
 constexpr int W = 320, H = 180;
-
-struct Image {
-  int w = 0, h = 0;
-  std::vector<uint8_t> px;  // RGBA, top row first
-  std::array<int, 3> at(int x, int y) const {
-    const size_t i = (size_t(y) * size_t(w) + size_t(x)) * 4;
-    return {px[i], px[i + 1], px[i + 2]};
-  }
-};
-
-std::array<int, 3> to8(const Rgb& c) {
-  return {int(std::lround(c[0] * 255.f)), int(std::lround(c[1] * 255.f)), int(std::lround(c[2] * 255.f))};
-}
-bool near(const std::array<int, 3>& a, const std::array<int, 3>& b, int tol) {
-  return std::abs(a[0] - b[0]) <= tol && std::abs(a[1] - b[1]) <= tol && std::abs(a[2] - b[2]) <= tol;
-}
-// Same hue family: the shaded colour is the base colour times a factor in (0, 1.2].
-bool shade_of(const std::array<int, 3>& px, const Rgb& base, float tol = 0.12f) {
-  const float sum_b = base[0] + base[1] + base[2];
-  const float sum_p = float(px[0] + px[1] + px[2]) / 255.f;
-  if (sum_p < 0.05f) return false;
-  for (int k = 0; k < 3; ++k)
-    if (std::fabs(float(px[size_t(k)]) / 255.f / sum_p - base[size_t(k)] / sum_b) > tol) return false;
-  return true;
-}
 
 std::string tmp_dir() {
   const fs::path d = fs::temp_directory_path() / ("spreadlab_test_render_" + std::to_string(::getpid()));
@@ -272,10 +252,10 @@ TEST_F(Render, NearSphereOccludesFarOneInAnyOrder) {
         ASSERT_TRUE(cam.project({0.f, -0.5f, 0.f}, W, H, x, y));
         const std::string what = std::string(ortho ? "ortho" : "perspective") + (near_first ? ", near first" : ", far first") +
                                  (quads ? ", quads" : ", points");
-        EXPECT_TRUE(shade_of(img.at(int(x), int(y)), lut.colours[0])) << what;
+        EXPECT_TRUE(shade_of(img.at(int(x), int(y)), lut.colours[0], 0.12f)) << what;
         // Beside the near sphere, the far one shows.
         ASSERT_TRUE(cam.project({0.1f + 0.45f, 0.5f, 0.05f}, W, H, x, y));
-        EXPECT_TRUE(shade_of(img.at(int(x), int(y)), lut.colours[1])) << what;
+        EXPECT_TRUE(shade_of(img.at(int(x), int(y)), lut.colours[1], 0.12f)) << what;
       }
 }
 
@@ -293,9 +273,9 @@ TEST_F(Render, IntersectingSpheresShowTheirIntersection) {
     const Image img = draw(v, cam, opt);
     float x, y;
     ASSERT_TRUE(cam.project({-0.05f, 0.f, 0.f}, W, H, x, y));
-    EXPECT_TRUE(shade_of(img.at(int(x), int(y)), lut.colours[0]));
+    EXPECT_TRUE(shade_of(img.at(int(x), int(y)), lut.colours[0], 0.12f));
     ASSERT_TRUE(cam.project({0.05f, 0.f, 0.f}, W, H, x, y));
-    EXPECT_TRUE(shade_of(img.at(int(x), int(y)), lut.colours[1]));
+    EXPECT_TRUE(shade_of(img.at(int(x), int(y)), lut.colours[1], 0.12f));
   }
 }
 

@@ -30,39 +30,19 @@
 #include "render/engine_view/synthetic_snapshot.h"
 #include "render/headless.h"
 #include "render/image_io.h"
+#include "../pixels.h"
 
 using namespace spreadlab;
 using namespace spreadlab::render;
+using spreadlab::test::Image;
+using spreadlab::test::near;
+using spreadlab::test::shade_of;
+using spreadlab::test::to8;
 namespace fs = std::filesystem;
 
 namespace {
 
 constexpr int W = 320, H = 180;
-
-struct Image {
-  int w = 0, h = 0;
-  std::vector<uint8_t> px;  // RGBA, top row first
-  std::array<int, 3> at(int x, int y) const {
-    const size_t i = (size_t(y) * size_t(w) + size_t(x)) * 4;
-    return {px[i], px[i + 1], px[i + 2]};
-  }
-};
-
-std::array<int, 3> to8(const Rgb& c) {
-  return {int(std::lround(c[0] * 255.f)), int(std::lround(c[1] * 255.f)), int(std::lround(c[2] * 255.f))};
-}
-bool near(const std::array<int, 3>& a, const std::array<int, 3>& b, int tol) {
-  return std::abs(a[0] - b[0]) <= tol && std::abs(a[1] - b[1]) <= tol && std::abs(a[2] - b[2]) <= tol;
-}
-// Same hue family: the shaded colour is the base colour times a factor.
-bool shade_of(const std::array<int, 3>& px, const Rgb& base, float tol = 0.08f) {
-  const float sum_b = base[0] + base[1] + base[2];
-  const float sum_p = float(px[0] + px[1] + px[2]) / 255.f;
-  if (sum_p < 0.05f) return false;
-  for (int k = 0; k < 3; ++k)
-    if (std::fabs(float(px[size_t(k)]) / 255.f / sum_p - base[size_t(k)] / sum_b) > tol) return false;
-  return true;
-}
 
 std::string tmp_dir(const std::string& what) {
   const fs::path d = fs::temp_directory_path() / ("spreadlab_test_render_engine_" + what + "_" + std::to_string(::getpid()));
@@ -247,7 +227,7 @@ TEST(TinyRun, FrameShowsBladeParticlesBackgroundAndChains) {
   const Box& blade = v.boxes[0];
   ASSERT_TRUE(cam.project({0.5f * (blade.lo[0] + blade.hi[0]), 0.f, blade.lo[2] + 0.7f * (blade.hi[2] - blade.lo[2])}, W,
                           H, x, y));
-  EXPECT_TRUE(shade_of(img.at(int(x), int(y)), kBladeColour))
+  EXPECT_TRUE(shade_of(img.at(int(x), int(y)), kBladeColour, 0.08f))
       << "blade pixel " << img.at(int(x), int(y))[0] << "," << img.at(int(x), int(y))[1] << "," << img.at(int(x), int(y))[2];
   // Particles: the sphere nearest the camera (smallest y) shows its class colour at its centre.
   size_t nearest = 0;
