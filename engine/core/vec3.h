@@ -45,14 +45,20 @@ inline Quat normalized(const Quat& q) {
   return {q.w * s, q.x * s, q.y * s, q.z * s};
 }
 
-// sin and cos of x; for |x| < 2e-2 (every rotation per time step in practice) by their
-// Taylor series to x^9 / x^8, whose truncation error (< 3e-20) is below double rounding, so
-// the result equals libm's to the last bit or so, and is far cheaper.
+// sin(x)/x and cos(x) from x^2 by their Taylor series (to x^8), for x^2 < 4e-4: the
+// truncation error (< 3e-20) is below double rounding.
+inline void sinc_cos_series(double x2, double& sinc, double& c) {
+  sinc = 1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0)));
+  c = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0 * (1.0 - x2 / 56.0)));
+}
+
+// sin and cos of x; for |x| < 2e-2 (every rotation per time step in practice) by the series,
+// so the result equals libm's to the last bit or so, and is far cheaper.
 inline void sin_cos(double x, double& s, double& c) {
   if (std::abs(x) < 2e-2) {
-    const double x2 = x * x;
-    s = x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0))));
-    c = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0 * (1.0 - x2 / 56.0)));
+    double sinc;
+    sinc_cos_series(x * x, sinc, c);
+    s = x * sinc;
   } else {
     s = std::sin(x);
     c = std::cos(x);
@@ -68,13 +74,13 @@ inline Quat axis_angle(const Vec3& axis, double angle) {
 
 // The rotation by the angle |w| dt about w (w in rad/s, any length, 0 allowed): axis_angle(w /
 // |w|, |w| dt) without the square root and the division. For a half-angle x = |w| dt / 2 below
-// 2e-2 the series of sin(x)/x and cos(x) run on x^2 = dt^2 |w|^2 / 4 (truncation below double
-// rounding, as sin_cos); above, the plain form.
+// 2e-2 the series of sin(x)/x and cos(x) run on x^2 = dt^2 |w|^2 / 4 (sinc_cos_series);
+// above, the plain form.
 inline Quat rotation_by(const Vec3& w, double dt) {
   const double x2 = 0.25 * dt * dt * norm2(w);
   if (x2 < 4e-4) {
-    const double sinc = 1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0)));
-    const double c = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0 * (1.0 - x2 / 56.0)));
+    double sinc, c;
+    sinc_cos_series(x2, sinc, c);
     const double k = 0.5 * dt * sinc;  // sin(x) / |w|
     return {c, w.x * k, w.y * k, w.z * k};
   }

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <limits>
+#include <map>
 
 namespace spreadlab::gap {
 
@@ -153,9 +153,7 @@ double cosine_similarity(const std::vector<double>& a, const std::vector<double>
   }
   return aa > 0 && bb > 0 ? ab / std::sqrt(aa * bb) : 0.0;
 }
-}  // namespace spreadlab::gap
 
-namespace spreadlab::gap {
 std::vector<double> pooled_sd(const std::vector<std::string>& group, const std::vector<double>& sd) {
   std::map<std::string, std::pair<double, int>> var;
   for (size_t i = 0; i < sd.size(); ++i)

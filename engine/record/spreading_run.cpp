@@ -68,7 +68,8 @@ RunResult run_spreading(const scene::Scene& sc, const RunOptions& opts) {
   prog.enabled = opts.progress;
   const double ckpt_interval = sc.num("output.checkpoint_minutes") * 60.0;
   // --resume of a run stopped while pouring: there is no run checkpoint yet, the pour continues
-  const bool pour_saved = std::filesystem::exists(scene::bed_partial_path(sc));
+  const std::string partial = scene::bed_partial_path(sc);
+  const bool pour_saved = std::filesystem::exists(partial);
   if (opts.resume && (std::filesystem::exists(session.checkpoint_path()) || !pour_saved)) {
     session.resume(session.checkpoint_path());
     if (opts.progress)
@@ -80,18 +81,17 @@ RunResult run_spreading(const scene::Scene& sc, const RunOptions& opts) {
     bed.checkpoint_seconds = ckpt_interval;
     bed.stop = [&] { return stop_requested(); };
     if (pour_saved && opts.progress)
-      std::fprintf(stderr, "continuing the pour saved in %s\n", scene::bed_partial_path(sc).c_str());
+      std::fprintf(stderr, "continuing the pour saved in %s\n", partial.c_str());
     if (!session.start(bed)) {
       if (opts.progress)
         std::fprintf(stderr, "\ninterrupted while pouring the bed: saved to %s; the same command (or --resume) "
-                     "continues it\n", scene::bed_partial_path(sc).c_str());
+                     "continues it\n", partial.c_str());
       RunResult result;
       result.interrupted = true;
-      result.summary = {{"interrupted", true}, {"phase", "pour"}, {"pour_saved", scene::bed_partial_path(sc)}};
+      result.summary = {{"interrupted", true}, {"phase", "pour"}, {"pour_saved", partial}};
       return result;
     }
   }
-
 
   const auto t_wall0 = std::chrono::steady_clock::now();
   auto last_ckpt = t_wall0;

@@ -72,6 +72,16 @@ std::string bed_partial_path(const Scene& s) { return bed_cache_dir(s) + "/bed-"
 
 namespace {
 
+// The whole file at `path` into `data`; false when it cannot be opened (none yet).
+bool read_whole_file(const std::string& path, std::string& data) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  std::stringstream ss;
+  ss << in.rdbuf();
+  data = ss.str();
+  return true;
+}
+
 // A partial pour (the settling world of one phase and its clocks), saved between settle chunks.
 // Format: "SLPOUR01", int32 phase (0 soft pre-settle, 1 relax at full stiffness), int64 steps
 // so far, double t_begin, t_min, t_max of the phase, double soft time, uint64 FNV of the
@@ -100,11 +110,8 @@ void save_partial(const std::string& path, const PourClock& c, const State& st) 
 // Reads a partial pour; false when there is none or it does not fit this powder (then the pour
 // starts again: a corrupt or stale partial costs time, never a wrong bed).
 bool load_partial(const std::string& path, size_t n_clumps, PourClock& c, State& st) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return false;
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string data = ss.str();
+  std::string data;
+  if (!read_whole_file(path, data)) return false;
   try {
     if (data.size() < 8 || data.compare(0, 8, std::string(kPourMagic, 8)) != 0) return false;
     size_t pos = 8;
@@ -150,11 +157,8 @@ bool settle(World& w, double ke_max, PourClock& clock, const BedOptions& options
 
 // Loads the settled bed from the cache into `world`; false when there is none that fits.
 bool load_cached_bed(const std::string& path, World& world, BedInfo& info) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return false;
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string data = ss.str();
+  std::string data;
+  if (!read_whole_file(path, data)) return false;
   State st;
   size_t pos = 0;
   try {

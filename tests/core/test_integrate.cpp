@@ -9,6 +9,8 @@
 // - velocity Verlet: free flight and constant acceleration are exact.
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -131,3 +133,36 @@ TEST(Integrate, VelocityVerletIsExactForConstantAcceleration) {
 }
 
 }  // namespace
+
+// The integrator's division-free helpers against their plain forms: rotation_by(w, dt) is the
+// rotation by |w| dt about w (axis_angle with libm sin/cos) to 4e-16 in every component, on
+// both sides of the series threshold and for w = 0; renormalized() is q/|q| to 4e-16 for a
+// quaternion unit to rounding and falls back to the plain form when it is not.
+TEST(Integrate, DivisionFreeRotationAndRenormalisationEqualThePlainForms) {
+  std::mt19937_64 rng(9);
+  auto uni = [&]() { return static_cast<double>(rng() >> 11) * 0x1.0p-53 - 0.5; };
+  double worst_rot = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const Vec3 w{uni(), uni(), uni()};
+    const double half = std::pow(10.0, -8 + 7.5 * (uni() + 0.5));  // x from 1e-8 to ~0.3
+    const double dt = 2 * half / norm(w);
+    const Quat a = rotation_by(w, dt);
+    const double wn = norm(w), x = 0.5 * wn * dt;
+    const Vec3 u = (1.0 / wn) * w;
+    const Quat b{std::cos(x), u.x * std::sin(x), u.y * std::sin(x), u.z * std::sin(x)};
+    for (double d : {a.w - b.w, a.x - b.x, a.y - b.y, a.z - b.z}) worst_rot = std::max(worst_rot, std::abs(d));
+  }
+  EXPECT_LT(worst_rot, 4e-16);
+  const Quat id = rotation_by(Vec3{0, 0, 0}, 1e-8);
+  EXPECT_EQ(id.w, 1.0);
+  EXPECT_EQ(id.x, 0.0);
+  double worst_norm = 0;
+  for (int k = 0; k < 2000; ++k) {
+    Quat q = normalized(Quat{uni(), uni(), uni(), uni()});
+    const double e = (k % 2 ? 1e-9 : 1e-3) * uni();  // unit to rounding-ish, then far from it
+    q = {q.w * (1 + e), q.x * (1 + e), q.y * (1 + e), q.z * (1 + e)};
+    const Quat a = renormalized(q), b = normalized(q);
+    for (double d : {a.w - b.w, a.x - b.x, a.y - b.y, a.z - b.z}) worst_norm = std::max(worst_norm, std::abs(d));
+  }
+  EXPECT_LT(worst_norm, 4e-16);
+}
