@@ -40,6 +40,7 @@ struct SimArgs {
   std::string scene, fidelity = "fast", effects, cache, engine;
   std::vector<std::string> sets;
   int replicates = 1, baseline_replicates = 3, grid = 2, jobs = 0, threads = 1;
+  double huber_k = gap::DiagnoseOptions{}.huber_k;
   long long seed = 1;
   batch::SchedulerArgs sched;
 };
@@ -56,6 +57,10 @@ void add_sim_options(CLI::App* c, SimArgs& a, bool scene_required, bool seed_opt
       ->check(CLI::Range(2, 100));
   c->add_option("--grid", a.grid, "strengths simulated per effect besides the baseline's (default 2)")
       ->check(CLI::Range(1, 20));
+  c->add_option("--huber-k", a.huber_k,
+                "rank effects by Huber's misfit with this k instead of chi^2 (0: plain chi^2; default " +
+                    std::to_string(gap::DiagnoseOptions{}.huber_k).substr(0, 3) + ")")
+      ->check(CLI::Range(0.0, 100.0));
   c->add_option("--jobs", a.jobs, "simulations at a time (default: all cores)")->check(CLI::NonNegativeNumber);
   c->add_option("--threads-per-run", a.threads, "threads of each simulation (default 1)")->check(CLI::PositiveNumber);
   c->add_option("--engine", a.engine, "the spreadlab executable the simulations run with (default: this one)");
@@ -77,6 +82,7 @@ gap::DiagnoseOptions diag_options(const SimArgs& a) {
   d.replicates = a.replicates;
   d.baseline_replicates = a.baseline_replicates;
   d.grid_points = a.grid;
+  d.huber_k = a.huber_k;
   d.seed = a.seed;
   return d;
 }
@@ -106,17 +112,24 @@ void add_gap(CLI::App& app) {
     std::printf("(air drag: not an engine feature yet)\n");
   });
 
-  auto ob = std::make_shared<std::pair<std::vector<std::string>, std::string>>();
+  struct ObserveArgs {
+    std::vector<std::string> dirs;
+    std::string out;
+    bool pool = false;
+  };
+  auto ob = std::make_shared<ObserveArgs>();
   CLI::App* obs = gapc->add_subcommand("observe", "observations (mean and spread over seeds, grouped by gap and speed) from run directories");
-  obs->add_option("RUNDIR", ob->first, "run directories (their analyses are run first when missing)")->required();
-  obs->add_option("--out", ob->second, "observations file to write (JSON)")->required();
+  obs->add_option("RUNDIR", ob->dirs, "run directories (their analyses are run first when missing)")->required();
+  obs->add_option("--out", ob->out, "observations file to write (JSON)")->required();
+  obs->add_flag("--pool-spread", ob->pool,
+                "one spread per observable (and profile point, speed), pooled over the conditions (few seeds each)");
   obs->callback([ob] {
     std::vector<gap::RunObservables> runs;
-    for (const auto& d : ob->first) runs.push_back(gap::observe_run_dir(d));
-    gap::Observations o = gap::combine_runs(runs);
+    for (const auto& d : ob->dirs) runs.push_back(gap::observe_run_dir(d));
+    gap::Observations o = gap::combine_runs(runs, 0.02, ob->pool);
     o.description = "spreadlab gap observe of " + std::to_string(runs.size()) + " runs";
-    gap::write_observations(ob->second, o);
-    std::printf("gap observe: %zu observations from %zu runs -> %s\n", o.items.size(), runs.size(), ob->second.c_str());
+    gap::write_observations(ob->out, o);
+    std::printf("gap observe: %zu observations from %zu runs -> %s\n", o.items.size(), runs.size(), ob->out.c_str());
   });
 
   auto da = std::make_shared<SimArgs>();

@@ -57,6 +57,14 @@ double chi2_over(const std::vector<double>& z, const std::vector<bool>& use, int
   return c;
 }
 
+// The sum of misfit(z, huber_k) (stats.h): what the attribution ranks by; chi2_over with k = 0.
+double loss_over(const std::vector<double>& z, const std::vector<bool>& use, double huber_k) {
+  double c = 0;
+  for (size_t i = 0; i < z.size(); ++i)
+    if (use[i] && std::isfinite(z[i])) c += misfit(z[i], huber_k);
+  return c;
+}
+
 }  // namespace
 
 scene::Scene condition_scene(const scene::Scene& base, double gap, double speed, long long seed) {
@@ -252,6 +260,9 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
   for (size_t i = 0; i < N; ++i)
     if (valid[i]) z0R[i] = z_score(y[i], sy[i], m0[i], eR[i]);
   const double chi2_cal0R = chi2_over(z0R, calib), chi2_held0R = chi2_over(z0R, held);
+  // the attribution's misfit sums (equal to the chi^2 above when huber_k = 0)
+  const double hk = opt.huber_k;
+  const double loss_cal0 = loss_over(z0, calib, hk), loss_cal0R = loss_over(z0R, calib, hk);
   if (n_cal == 0) throw InputError("no calibration observation could be simulated (all unavailable or withheld)");
 
   nlohmann::json rep;
@@ -263,6 +274,8 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
   rep["noise_model"] = "sigma_sim = sd over " + std::to_string(opt.baseline_replicates) + " baseline seeds" +
                        (opt.pool_noise ? " (variance pooled over the conditions per observable)" : "") +
                        " / sqrt(replicates of the point)";
+  rep["attribution_misfit"] = hk > 0 ? "Huber, k = " + g(hk) + " (chi2 fields of attribution and confirmation hold its sum)"
+                                     : std::string("chi^2");
 
   // --- localisation
   std::vector<size_t> order;
@@ -353,14 +366,14 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
     std::vector<double> yy = y, ss = sy;
     for (size_t i = 0; i < N; ++i)
       if (!valid[i]) yy[i] = ss[i] = 1;  // masked out below
-    c.fit = fit_strength(c.r, yy, ss, calib);
+    c.fit = fit_strength(c.r, yy, ss, calib, 241, hk);
     c.bic_v = bic(c.fit.chi2, 1, n_cal);
     std::vector<double> mf, ef;
     c.r.at(c.fit.strength, mf, ef);
     for (size_t i = 0; i < N; ++i)
       if (calib[i]) c.sig.push_back((mf[i] - m0[i]) / std::sqrt(sy[i] * sy[i] + e0[i] * e0[i]));
   }
-  std::vector<double> bics{bic(chi2_cal0, 0, n_cal)};
+  std::vector<double> bics{bic(loss_cal0, 0, n_cal)};
   for (const auto& c : cands) bics.push_back(c.bic_v);
   const auto w = bic_weights(bics);
   std::vector<size_t> rank(cands.size());
@@ -388,8 +401,8 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
       std::vector<double> z(N, kNaN);
       for (size_t i = 0; i < N; ++i)
         if (valid[i] && std::isfinite(m[i])) z[i] = z_score(y[i], sy[i], m[i], eR[i]);
-      const double c2 = chi2_over(z, calib);
-      const bool ok = bic(c2, 1, n_cal) < bic(chi2_cal0R, 0, n_cal);
+      const double c2 = loss_over(z, calib, hk);
+      const bool ok = bic(c2, 1, n_cal) < bic(loss_cal0R, 0, n_cal);
       tried.push_back({{"effect", c.e->name}, {"strength", c.fit.strength}, {"chi2_interpolated", c.fit.chi2},
                        {"chi2_resimulated", c2}, {"confirmed", ok}});
       if (ok) {
@@ -431,7 +444,7 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
     if (best) e["signature_correlation_with_best"] = cosine_similarity(best->sig, c.sig);
     attr.push_back(e);
   }
-  attr.push_back({{"effect", "none"}, {"chi2", chi2_cal0}, {"bic", bics[0]}, {"weight", w[0]}});
+  attr.push_back({{"effect", "none"}, {"chi2", loss_cal0}, {"bic", bics[0]}, {"weight", w[0]}});
   rep["attribution"] = attr;
   rep["best_effect"] = d.best_effect;
   nlohmann::json conf = nlohmann::json::array();
@@ -439,7 +452,7 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
     for (const auto& c : cands) {
       if (&c == best) continue;
       const double r = cosine_similarity(best->sig, c.sig);
-      const bool explains_enough = (chi2_cal0 - c.fit.chi2) >= 0.5 * (chi2_cal0 - best->fit.chi2);
+      const bool explains_enough = (loss_cal0 - c.fit.chi2) >= 0.5 * (loss_cal0 - best->fit.chi2);
       if (r > opt.confound_correlation && explains_enough) {
         conf.push_back(c.e->name);
         d.confounded_with.push_back(c.e->name);

@@ -36,6 +36,9 @@ struct DiagnoseOptions {
   // Leading candidates re-simulated at their fitted strengths before one is blamed (0 = blame
   // the best interpolated fit unconfirmed); only with resimulate_shrink.
   int confirm_candidates = 3;
+  // > 0: the attribution (strength fit, BIC, confirmation) ranks by Huber's misfit with this k
+  // instead of chi^2 (stats.h misfit); localisation and shrink stay plain chi^2.
+  double huber_k = 0;
 };
 
 // What the withheld split chose, per observation.

@@ -95,20 +95,30 @@ std::vector<Effect> make_table() {
 std::vector<double> Effect::grid(const Scene& base, int n_extra) const {
   const double b = baseline ? baseline(base) : off;
   std::vector<double> g{b};
+  auto u = [&](double v) { return log_scale ? std::log(v) : v; };
+  auto from_u = [&](double x) { return log_scale ? std::exp(x) : x; };
+  const double tol = 1e-3 * (log_scale ? 1.0 : (hi - lo));
+  const bool at_lo = std::abs(u(b) - u(lo)) <= tol, at_hi = std::abs(u(hi) - u(b)) <= tol;
   if (discrete) {
     g = {lo, hi};
+  } else if (at_lo != at_hi) {
+    // the baseline at one end of the range (an effect that is off): all n_extra points on the
+    // way to the other end, evenly, so that a strength halfway is simulated, not interpolated
+    // linearly between off and the far end (found: rolling resistance at 0.2 was read from
+    // 0 and 0.3 alone, and cohesion fitted its data better than its own response did)
+    const double far = at_lo ? hi : lo;
+    for (int k = 1; k <= n_extra; ++k) g.push_back(from_u(u(b) + (u(far) - u(b)) * k / n_extra));
   } else {
     for (int k = 0; k < n_extra; ++k) {
       const double f = n_extra == 1 ? 1.0 : static_cast<double>(k) / (n_extra - 1);
-      g.push_back(log_scale ? lo * std::pow(hi / lo, f) : lo + (hi - lo) * f);
+      g.push_back(from_u(u(lo) + (u(hi) - u(lo)) * f));
     }
   }
   std::sort(g.begin(), g.end());
-  std::vector<double> u;
-  const double tol = 1e-3 * (log_scale ? 1.0 : (hi - lo));
+  std::vector<double> out;
   for (double v : g)
-    if (u.empty() || (log_scale ? std::abs(std::log(v / u.back())) : std::abs(v - u.back())) > tol) u.push_back(v);
-  return u;
+    if (out.empty() || std::abs(u(v) - u(out.back())) > tol) out.push_back(v);
+  return out;
 }
 
 const std::vector<Effect>& effects() {

@@ -44,7 +44,9 @@ struct Effect {
   // scene's own value).
   std::function<double(const scene::Scene&)> baseline;
   // Strengths simulated to build the response: the baseline's plus n_extra spread over the
-  // range (log-spaced for log_scale effects; for discrete effects the two points).
+  // range (log-spaced for log_scale effects; for discrete effects the two points). When the
+  // baseline sits at one end (the effect is off), the n_extra points go evenly from it to the
+  // other end, the last at that end.
   std::vector<double> grid(const scene::Scene& base, int n_extra) const;
 };
 

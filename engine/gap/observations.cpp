@@ -9,6 +9,7 @@
 #include "engine/analysis/csv.h"
 #include "engine/analysis/flow_csv.h"
 #include "engine/analysis/run_analysis.h"
+#include "engine/gap/stats.h"
 #include "engine/util/atomic_file.h"
 #include "engine/util/errors.h"
 
@@ -287,7 +288,7 @@ double resolution_sd(const std::string& obs, double value, double T) {
   return 0;
 }
 
-Observations combine_runs(const std::vector<RunObservables>& runs, double rel_floor) {
+Observations combine_runs(const std::vector<RunObservables>& runs, double rel_floor, bool pool_spread) {
   struct Acc {
     Observation proto;
     std::vector<double> v;
@@ -320,6 +321,8 @@ Observations combine_runs(const std::vector<RunObservables>& runs, double rel_fl
     }
   }
   Observations out;
+  std::vector<double> T;
+  std::vector<bool> has_spread;  // more than one replicate
   for (const auto& k : order) {
     const Acc& a = acc[k];
     Observation o = a.proto;
@@ -329,15 +332,34 @@ Observations combine_runs(const std::vector<RunObservables>& runs, double rel_fl
     m /= n;
     double var = 0;
     for (double x : a.v) var += (x - m) * (x - m);
-    const double sd = n > 1 ? std::sqrt(var / (n - 1)) : 0;
     o.value = m;
     o.n = static_cast<int>(n);
-    o.spread = sd;
-    // one replicate: no spread to go on, so 10 % of the value stands in
-    const double se = n > 1 ? sd / std::sqrt(static_cast<double>(n)) : 0.1 * std::abs(m);
-    o.sigma = std::max({se, resolution_sd(o.observable, m, a.T) / std::sqrt(static_cast<double>(n)),
-                        rel_floor * std::abs(m), abs_floor(o.observable)});
+    o.spread = n > 1 ? std::sqrt(var / (n - 1)) : 0;
     out.items.push_back(o);
+    T.push_back(a.T);
+    has_spread.push_back(n > 1);
+  }
+  if (pool_spread) {
+    std::vector<std::string> grp;
+    std::vector<double> sd;
+    for (const auto& o : out.items) {
+      grp.push_back(o.observable + (o.at_over_D ? "@" + fmt(*o.at_over_D) : "") + ",U=" + fmt(o.speed));
+      sd.push_back(has_spread[grp.size() - 1] ? o.spread : std::nan(""));
+    }
+    sd = pooled_sd(grp, sd);
+    for (size_t i = 0; i < sd.size(); ++i)
+      if (std::isfinite(sd[i])) {
+        out.items[i].spread = sd[i];
+        has_spread[i] = true;
+      }
+  }
+  for (size_t i = 0; i < out.items.size(); ++i) {
+    Observation& o = out.items[i];
+    const double n = o.n, m = o.value;
+    // one replicate: no spread to go on, so 10 % of the value stands in
+    const double se = has_spread[i] ? o.spread / std::sqrt(n) : 0.1 * std::abs(m);
+    o.sigma = std::max({se, resolution_sd(o.observable, m, T[i]) / std::sqrt(n), rel_floor * std::abs(m),
+                        abs_floor(o.observable)});
   }
   return out;
 }

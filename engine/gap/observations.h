@@ -71,6 +71,10 @@ double resolution_sd(const std::string& observable, double value, double window_
 // Mean and spread over replicate runs, grouped by condition (gap, speed): one observation per
 // observable (and profile point) and condition; sigma = max(sd, resolution) / sqrt(n), floored
 // at rel_floor |mean| and at the observable's absolute floor.
-Observations combine_runs(const std::vector<RunObservables>& runs, double rel_floor = 0.02);
+// pool_spread: sd is the root-mean-square of the per-condition sds of that observable (and
+// profile point, speed) over the conditions, as an experimentalist pools a repeatability over
+// all repeats: with 2 seeds a condition's own sd has one degree of freedom and is often far
+// too small (found: z of 5-6 on points whose repeats happened to agree).
+Observations combine_runs(const std::vector<RunObservables>& runs, double rel_floor = 0.02, bool pool_spread = false);
 
 }  // namespace spreadlab::gap

@@ -25,8 +25,9 @@ double median(std::vector<double> v) {
 }
 }  // namespace
 
-Observations synthetic_observations(const std::vector<RunObservables>& runs, double noise_rel, unsigned long long seed) {
-  Observations o = combine_runs(runs);
+Observations synthetic_observations(const std::vector<RunObservables>& runs, double noise_rel, unsigned long long seed,
+                                    bool pool_spread) {
+  Observations o = combine_runs(runs, 0.02, pool_spread);
   std::mt19937_64 g(seed);
   for (auto& ob : o.items) {
     // the measurement's own uncertainty: noise_rel of the value, at least the counting floor
@@ -74,7 +75,7 @@ SelftestResult selftest(const scene::Scene& base, const SelftestOptions& opt, Si
     char what[128];
     std::snprintf(what, sizeof what, "trial %d/%d: hidden truth", t + 1, opt.trials);
     const auto runs = sim.run(truth, what);
-    const Observations real = synthetic_observations(runs, opt.noise_rel, opt.seed * 7919 + t);
+    const Observations real = synthetic_observations(runs, opt.noise_rel, opt.seed * 7919 + t, opt.pool_truth_spread);
     DiagnoseOptions d = opt.diagnose;
     d.effects = cands;
     if (opt.gaps.size() >= 2) {

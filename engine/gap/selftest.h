@@ -24,6 +24,9 @@ struct SelftestOptions {
   double speed = 0.08;
   int truth_replicates = 2;             // seeds of each hidden-truth simulation
   double noise_rel = 0.03;              // measurement noise: relative sd ...
+  // the truth's repeatability pooled over the gaps (combine_runs' pool_spread), as `gap observe
+  // --pool-spread` gives a user with few repeats per condition
+  bool pool_truth_spread = true;
   DiagnoseOptions diagnose;             // effects, replicates, grid (withhold is set per trial)
   std::vector<const Effect*> hidden;    // effects that may be hidden (empty = the candidates)
   // The hidden strength is drawn between the off value and the range end, at least this far
@@ -37,7 +40,8 @@ struct SelftestResult {
 };
 
 // Observations from simulated runs plus measurement noise (sigma = sqrt(se^2 + noise^2)).
-Observations synthetic_observations(const std::vector<RunObservables>& runs, double noise_rel, unsigned long long seed);
+Observations synthetic_observations(const std::vector<RunObservables>& runs, double noise_rel, unsigned long long seed,
+                                    bool pool_spread = true);
 
 SelftestResult selftest(const scene::Scene& base, const SelftestOptions& opts, Simulator& sim,
                         const std::string& trial_dir = "");

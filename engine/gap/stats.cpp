@@ -12,6 +12,11 @@ double z_score(double real, double sigma_real, double sim, double sigma_sim) {
   return s > 0 ? (real - sim) / s : 0.0;
 }
 
+double misfit(double z, double k) {
+  const double a = std::abs(z);
+  return k > 0 && a > k ? 2 * k * a - k * k : z * z;
+}
+
 void Response::at(double s, std::vector<double>& m, std::vector<double>& e) const {
   const size_t n = mean.empty() ? 0 : mean[0].size();
   m.assign(n, 0.0);
@@ -44,20 +49,19 @@ void Response::at(double s, std::vector<double>& m, std::vector<double>& e) cons
 }
 
 double chi2_at(const Response& r, double s, const std::vector<double>& real, const std::vector<double>& sigma,
-               const std::vector<bool>& use) {
+               const std::vector<bool>& use, double huber_k) {
   std::vector<double> m, e;
   r.at(s, m, e);
   double c = 0;
   for (size_t i = 0; i < real.size() && i < m.size(); ++i)
     if (use[i]) {
-      const double z = z_score(real[i], sigma[i], m[i], e[i]);
-      c += z * z;
+      c += misfit(z_score(real[i], sigma[i], m[i], e[i]), huber_k);
     }
   return c;
 }
 
 Fit fit_strength(const Response& r, const std::vector<double>& real, const std::vector<double>& sigma,
-                 const std::vector<bool>& use, int n_scan) {
+                 const std::vector<bool>& use, int n_scan, double huber_k) {
   Fit f;
   if (r.strengths.empty()) return f;
   const double a = r.strengths.front(), b = r.strengths.back();
@@ -68,7 +72,7 @@ Fit fit_strength(const Response& r, const std::vector<double>& real, const std::
   } else {
     for (int k = 0; k < n_scan; ++k) f.scan_s.push_back(to_s(ua + (ub - ua) * k / (n_scan - 1)));
   }
-  for (double s : f.scan_s) f.scan_chi2.push_back(chi2_at(r, s, real, sigma, use));
+  for (double s : f.scan_s) f.scan_chi2.push_back(chi2_at(r, s, real, sigma, use, huber_k));
   size_t best = static_cast<size_t>(std::min_element(f.scan_chi2.begin(), f.scan_chi2.end()) - f.scan_chi2.begin());
   f.strength = f.scan_s[best];
   f.chi2 = f.scan_chi2[best];
@@ -77,15 +81,15 @@ Fit fit_strength(const Response& r, const std::vector<double>& real, const std::
     double lo = uof(f.scan_s[best > 0 ? best - 1 : 0]), hi = uof(f.scan_s[std::min(best + 1, f.scan_s.size() - 1)]);
     const double g = 0.5 * (std::sqrt(5.0) - 1);
     double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
-    double f1 = chi2_at(r, to_s(x1), real, sigma, use), f2 = chi2_at(r, to_s(x2), real, sigma, use);
+    double f1 = chi2_at(r, to_s(x1), real, sigma, use, huber_k), f2 = chi2_at(r, to_s(x2), real, sigma, use, huber_k);
     for (int it = 0; it < 60; ++it) {
       if (f1 < f2) {
-        hi = x2; x2 = x1; f2 = f1; x1 = hi - g * (hi - lo); f1 = chi2_at(r, to_s(x1), real, sigma, use);
+        hi = x2; x2 = x1; f2 = f1; x1 = hi - g * (hi - lo); f1 = chi2_at(r, to_s(x1), real, sigma, use, huber_k);
       } else {
-        lo = x1; x1 = x2; f1 = f2; x2 = lo + g * (hi - lo); f2 = chi2_at(r, to_s(x2), real, sigma, use);
+        lo = x1; x1 = x2; f1 = f2; x2 = lo + g * (hi - lo); f2 = chi2_at(r, to_s(x2), real, sigma, use, huber_k);
       }
     }
-    const double u = 0.5 * (lo + hi), c = chi2_at(r, to_s(u), real, sigma, use);
+    const double u = 0.5 * (lo + hi), c = chi2_at(r, to_s(u), real, sigma, use, huber_k);
     if (c < f.chi2) {
       f.chi2 = c;
       f.strength = to_s(u);

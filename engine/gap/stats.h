@@ -10,6 +10,12 @@ namespace spreadlab::gap {
 // z = (real - sim) / sqrt(sigma_real^2 + sigma_sim^2).
 double z_score(double real, double sigma_real, double sim, double sigma_sim);
 
+// The misfit of one point: z^2, or with huber_k > 0 Huber's loss (z^2 for |z| <= k, then
+// 2k|z| - k^2, linear). DEM observables have heavy tails (an intermittent burst moves a
+// velocity-profile point of one seed 5-10 sigma); with z^2 one such point outweighs a pattern
+// over thirty points and the fit chases it.
+double misfit(double z, double huber_k);
+
 // The response of one effect: at strengths s[k] (ascending), the simulated mean m[k][i] and
 // its standard error e[k][i] on every observation i. Interpolated piecewise-linearly in s (or
 // in log s), constant beyond the ends.
@@ -30,11 +36,12 @@ struct Fit {
 
 // chi^2 of `real` (with sigma) against the response at s, over the points where use[i].
 double chi2_at(const Response& r, double s, const std::vector<double>& real, const std::vector<double>& sigma,
-               const std::vector<bool>& use);
+               const std::vector<bool>& use, double huber_k = 0);
 // Minimises chi^2 over [strengths.front(), strengths.back()] (a scan of n points then a golden
 // section refinement; discrete: the grid points only).
+// With huber_k > 0 the misfit is Huber's (see misfit) and `chi2` holds its sum.
 Fit fit_strength(const Response& r, const std::vector<double>& real, const std::vector<double>& sigma,
-                 const std::vector<bool>& use, int n_scan = 241);
+                 const std::vector<bool>& use, int n_scan = 241, double huber_k = 0);
 
 // BIC = chi^2 + k ln n.
 double bic(double chi2, int k_params, int n_points);

@@ -95,6 +95,20 @@ TEST(EffectRegistry, AtLeastSixEffectsEachWithValidKeysOffValueRangeAndAGridThro
       EXPECT_EQ(gap::with_effect(base, e, b).hash_of({""}), base.hash_of({""})) << e.name;
     }
   }
+  // an effect that is off (baseline at the range end) is simulated halfway as well as at the far end
+  const gap::Effect* rr = gap::find_effect("rolling_resistance");
+  ASSERT_NE(rr, nullptr);
+  const auto gr = rr->grid(base, 2);
+  ASSERT_EQ(gr.size(), 3u);
+  EXPECT_DOUBLE_EQ(gr[0], rr->baseline(base));
+  EXPECT_NEAR(gr[1], 0.5 * (gr[0] + rr->hi), 1e-12);
+  EXPECT_DOUBLE_EQ(gr[2], rr->hi);
+  // an effect with the baseline inside the range keeps the range ends
+  const gap::Effect* co = gap::find_effect("cohesion");
+  const auto gc = co->grid(base, 2);
+  ASSERT_EQ(gc.size(), 3u);
+  EXPECT_NEAR(gc.front(), co->lo, 1e-12);
+  EXPECT_NEAR(gc.back(), co->hi, 1e-9);
   EXPECT_THROW(gap::parse_effect_list("cohesion,drag"), InputError);
   EXPECT_EQ(gap::parse_effect_list("cohesion,fines").size(), 2u);
 }

@@ -122,3 +122,25 @@ TEST(Observations, CombineRunsGivesMeanAndStandardErrorPerConditionAndObservable
   // the combined file is valid input
   EXPECT_NO_THROW(gap::parse_observations(gap::to_json(o), "combined"));
 }
+
+TEST(Observations, PooledSpreadIsTheRmsOfTheConditionsSpreadsPerObservable) {
+  // two seeds at each of two gaps: sds 10 (1.5 D) and 0 (2.5 D, the repeats happened to agree)
+  std::vector<gap::RunObservables> runs(4);
+  const double vals[4] = {100 - 10 / std::sqrt(2.0), 100 + 10 / std::sqrt(2.0), 50, 50};
+  for (int k = 0; k < 4; ++k) {
+    runs[k].gap_over_D = k < 2 ? 1.5 : 2.5;
+    runs[k].speed = 0.08;
+    runs[k].window_s = 1.0;
+    runs[k].scalar["mass_flow_rate"] = vals[k];
+  }
+  const auto own = gap::combine_runs(runs, 0.0, false), pooled = gap::combine_runs(runs, 0.0, true);
+  ASSERT_EQ(own.items.size(), 2u);
+  ASSERT_EQ(pooled.items.size(), 2u);
+  for (size_t i = 0; i < 2; ++i) {
+    const bool narrow = own.items[i].gap_over_D == 1.5;
+    EXPECT_NEAR(own.items[i].spread, narrow ? 10.0 : 0.0, 1e-9);
+    EXPECT_NEAR(pooled.items[i].spread, std::sqrt(50.0), 1e-9);  // sqrt((10^2 + 0^2) / 2)
+    EXPECT_NEAR(pooled.items[i].sigma, std::sqrt(50.0) / std::sqrt(2.0), 1e-9);
+    EXPECT_DOUBLE_EQ(pooled.items[i].value, own.items[i].value);
+  }
+}

@@ -116,3 +116,29 @@ TEST(Stats, PooledSdIsTheRootMeanVariancePerGroupAndFillsMissingPoints) {
   EXPECT_NEAR(p[2], 2.0, 1e-12);
   EXPECT_NEAR(p[4], 2.0, 1e-12);
 }
+
+TEST(Stats, HuberMisfitIsQuadraticInsideKAndLinearOutside) {
+  EXPECT_DOUBLE_EQ(misfit(1.5, 0), 2.25);
+  EXPECT_DOUBLE_EQ(misfit(-7, 0), 49.0);
+  EXPECT_DOUBLE_EQ(misfit(1.5, 2), 2.25);
+  EXPECT_DOUBLE_EQ(misfit(-2, 2), 4.0);    // continuous at |z| = k
+  EXPECT_DOUBLE_EQ(misfit(7, 2), 24.0);    // 2 k |z| - k^2
+  EXPECT_DOUBLE_EQ(misfit(-7, 2), 24.0);
+}
+
+TEST(Stats, HuberFitIsNotPulledByOneHeavyTailedPoint) {
+  // 12 points at s = 0.15, one of them 40 sigma off (a burst in one seed): chi^2 moves the
+  // fitted strength by ~0.02 to chase it, Huber's misfit stays within the noise.
+  int chi2_off = 0, huber_off = 0;
+  for (int t = 0; t < 20; ++t) {
+    Synthetic S = make(0.15, false, 300 + t);
+    S.y[4] += 40 * S.sigma[4];
+    const Fit c = fit_strength(S.r, S.y, S.sigma, S.use, 241, 0);
+    const Fit h = fit_strength(S.r, S.y, S.sigma, S.use, 241, 2.0);
+    chi2_off += std::abs(c.strength - 0.15) > 0.005;
+    huber_off += std::abs(h.strength - 0.15) > 0.005;
+    EXPECT_NEAR(h.strength, 0.15, 0.01) << t;
+  }
+  EXPECT_GE(chi2_off, 15);
+  EXPECT_LE(huber_off, 5);
+}
