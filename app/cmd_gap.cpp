@@ -39,7 +39,7 @@ std::string default_cache() {
 struct SimArgs {
   std::string scene, fidelity = "fast", effects, cache, engine;
   std::vector<std::string> sets;
-  int replicates = 1, baseline_replicates = 3, grid = 2, jobs = 0, threads = 1;
+  int replicates = gap::DiagnoseOptions{}.replicates, baseline_replicates = 3, grid = 2, jobs = 0, threads = 1;
   double huber_k = gap::DiagnoseOptions{}.huber_k;
   long long seed = 1;
   batch::SchedulerArgs sched;
@@ -51,15 +51,14 @@ void add_sim_options(CLI::App* c, SimArgs& a, bool scene_required, bool seed_opt
   c->add_option("--set", a.sets, "override a scene key of the model, KEY=VALUE (repeatable)");
   c->add_option("--effects", a.effects, "candidate effects, comma separated (default: all; see `gap effects`)");
   c->add_option("--fidelity", a.fidelity, "fast (a tiny domain: 150 clumps, 5 D wide, 10 D layer) | paper (the scene as given)");
-  c->add_option("--replicates", a.replicates, "seeds per effect strength and per shrink point (default 1)")
+  c->add_option("--replicates", a.replicates, "seeds per effect strength, per confirmation and per shrink point (default 2)")
       ->check(CLI::Range(1, 100));
   c->add_option("--baseline-replicates", a.baseline_replicates, "seeds of the baseline, for the noise (default 3)")
       ->check(CLI::Range(2, 100));
   c->add_option("--grid", a.grid, "strengths simulated per effect besides the baseline's (default 2)")
       ->check(CLI::Range(1, 20));
   c->add_option("--huber-k", a.huber_k,
-                "rank effects by Huber's misfit with this k instead of chi^2 (0: plain chi^2; default " +
-                    std::to_string(gap::DiagnoseOptions{}.huber_k).substr(0, 3) + ")")
+                "rank effects by Huber's misfit with this k instead of chi^2 (default 0: plain chi^2)")
       ->check(CLI::Range(0.0, 100.0));
   c->add_option("--jobs", a.jobs, "simulations at a time (default: all cores)")->check(CLI::NonNegativeNumber);
   c->add_option("--threads-per-run", a.threads, "threads of each simulation (default 1)")->check(CLI::PositiveNumber);

@@ -387,8 +387,9 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
   // chi^2 21.6 against rolling's 27.2, and re-simulated at its fitted strength gave 123, worse
   // than the baseline's 76). So the leading candidates are re-simulated at their fitted
   // strengths in BIC order, and the first whose re-simulated calibration chi^2 still beats the
-  // baseline by its BIC penalty is blamed. Costs R x conditions runs per candidate tried (the
-  // shrink below then comes from the cache); withheld data take no part in the choice.
+  // baseline by its BIC penalty is blamed. Costs R x calibration conditions runs per candidate
+  // tried (the shrink below reuses them and adds the withheld ones); withheld data take no part
+  // in the choice.
   nlohmann::json tried = nlohmann::json::array();
   if (best && opt.resimulate_shrink && opt.confirm_candidates > 0) {
     best = nullptr;
@@ -396,7 +397,9 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
       const Cand& c = cands[rank[q]];
       if (c.bic_v >= bics[0]) break;  // not even its interpolated fit beats the baseline
       std::vector<double> m, unused;
-      sim_stats(real, sim.run(scenes_for(with_effect(base, *c.e, c.fit.strength), opt.replicates, false, kFreshSeeds),
+      // calibration conditions only: the choice never looks at withheld data, and a candidate
+      // that fails costs no withheld runs (the blamed one's are run by the shrink below)
+      sim_stats(real, sim.run(scenes_for(with_effect(base, *c.e, c.fit.strength), opt.replicates, true, kFreshSeeds),
                               "confirm " + c.e->name), m, unused);
       std::vector<double> z(N, kNaN);
       for (size_t i = 0; i < N; ++i)

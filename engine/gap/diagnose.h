@@ -23,7 +23,9 @@ namespace spreadlab::gap {
 
 struct DiagnoseOptions {
   std::vector<const Effect*> effects;  // empty = all
-  int replicates = 1;                  // seeds per effect grid point and per shrink point
+  // seeds per effect grid point, per confirmation and per shrink point (2: found in the fast-tier
+  // self-test, 7 of 10 named with 1 and 8 of 10 with 2 on the same truth data)
+  int replicates = 2;
   int baseline_replicates = 3;         // seeds of the baseline (noise estimate), >= 2 (3: two degrees of freedom)
   int grid_points = 2;                 // strengths per effect besides the baseline's
   std::string withhold;                // "gap_over_D=2.5,3.0" | "speed=..." | "observable=a,b"; "" = default
