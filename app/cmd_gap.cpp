@@ -151,7 +151,14 @@ void add_gap(CLI::App& app) {
     d.withhold = *dwith;
     d.resimulate_shrink = !*dnoresim;
     auto sim = make_sim(*da);
-    const gap::Diagnosis r = gap::diagnose(real, s, d, *sim);
+    gap::Diagnosis r;
+    try {
+      r = gap::diagnose(real, s, d, *sim);
+    } catch (const InputError& e) {
+      // diagnose names the entry (observations[i]); the file is ours to name
+      const std::string m = e.what();
+      throw InputError(m.rfind("observations[", 0) == 0 ? *dreal + ": " + m : m);
+    }
     r.files.write(*dout);
     std::printf("gap diagnose: best effect %s", r.best_effect.c_str());
     if (r.best_effect != "none") std::printf(" (strength %.4g)", r.best_strength);

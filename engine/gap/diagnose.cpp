@@ -83,8 +83,6 @@ void check_condition(const scene::Scene& base, double gap, double speed, const s
     const auto powder = scene::sample_case_powder(small);
     const Model m = scene::build_model(small, powder);
     scene::case_params(s, m);
-    const double dmax = 2 * m.max_sphere_radius();
-    (void)dmax;
   } catch (const InputError& e) {
     throw InputError(where + ": the scene cannot run gap_over_D=" + g(gap) + ", speed=" + g(speed) + ": " + e.what());
   }

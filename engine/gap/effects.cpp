@@ -108,11 +108,17 @@ std::vector<double> Effect::grid(const Scene& base, int n_extra) const {
     // 0 and 0.3 alone, and cohesion fitted its data better than its own response did)
     const double far = at_lo ? hi : lo;
     for (int k = 1; k <= n_extra; ++k) g.push_back(from_u(u(b) + (u(far) - u(b)) * k / n_extra));
+  } else if (at_lo && at_hi) {  // a range of one point
+    g.push_back(lo);
   } else {
-    for (int k = 0; k < n_extra; ++k) {
-      const double f = n_extra == 1 ? 1.0 : static_cast<double>(k) / (n_extra - 1);
-      g.push_back(from_u(u(lo) + (u(hi) - u(lo)) * f));
-    }
+    // the baseline inside the range: the near end (the fit may go either way), and n_extra
+    // points evenly from the baseline to the end with more room (found: cohesion with only
+    // 0.5, 1 and 8 read a hidden 3.3 off a straight line in log s from 1 to 8 and lost to
+    // rolling resistance; stiffness with 0.3, 1, 10 likewise)
+    const bool up = u(hi) - u(b) >= u(b) - u(lo);
+    const double far = up ? hi : lo, near = up ? lo : hi;
+    g.push_back(near);
+    for (int k = 1; k <= n_extra; ++k) g.push_back(from_u(u(b) + (u(far) - u(b)) * k / n_extra));
   }
   std::sort(g.begin(), g.end());
   std::vector<double> out;

@@ -43,10 +43,10 @@ struct Effect {
   // The strength the baseline scene has for this effect (usually `off`; base friction: the
   // scene's own value).
   std::function<double(const scene::Scene&)> baseline;
-  // Strengths simulated to build the response: the baseline's plus n_extra spread over the
-  // range (log-spaced for log_scale effects; for discrete effects the two points). When the
-  // baseline sits at one end (the effect is off), the n_extra points go evenly from it to the
-  // other end, the last at that end.
+  // Strengths simulated to build the response (log-spaced for log_scale effects; for discrete
+  // effects the two points): the baseline's, n_extra points evenly from it to the end of the
+  // range with more room (the last at that end), and the other end when the baseline is
+  // inside the range.
   std::vector<double> grid(const scene::Scene& base, int n_extra) const;
 };
 

@@ -107,6 +107,11 @@ SelftestResult selftest(const scene::Scene& base, const SelftestOptions& opt, Si
       rel_errors.push_back(std::abs(err));
     }
     tr["withheld_shrink"] = std::isfinite(shrink) ? nlohmann::json(shrink) : nlohmann::json(nullptr);
+    // how visible the hidden effect was: the baseline's calibration misfit and its point count
+    // (about n when the effect moves nothing beyond the noise: "none" is then the right answer)
+    for (const auto& a : dg.report["attribution"])
+      if (a.value("effect", "") == "none") tr["baseline_chi2_calibration"] = a["chi2"];
+    tr["n_calibration"] = dg.report["n_calibration"];
     tr["calibration_shrink"] = sh.contains("calibration") ? sh["calibration"]["fraction"] : nlohmann::json(nullptr);
     trials.push_back(tr);
     char line[512];

@@ -124,6 +124,27 @@ E2 "f_backwards.csv:3: .*t_end" out "flow.csv: t_end before t_start" -- "$EXE" j
 printf 't_start,t_end,mass\n0,1e-5,-1e-9\n' >f_negmass.csv
 E2 "f_negmass.csv:2: .*mass" out "flow.csv: negative mass" -- "$EXE" jams f_negmass.csv --t0 1e-3 --out out
 
+# ---------------------------------------------------------------- observations (gap diagnose)
+# Each is refused before any simulation runs (the cache stays empty): a guard of `timeout` so a
+# check that lets a bad file through fails here instead of running a diagnosis.
+obs() { printf '{"observations":[{"observable":"%s","gap_over_D":%s,"speed":%s,"value":0.9%s}]}' "$@"; }
+obs heap_volume 1.5 0.08 ',"sigma":0.1' >o_unknown.json
+obs coverage 1.5 0.08 '' >o_nosigma.json
+obs coverage 1.5 0.08 ',"sigma":-0.1' >o_negsigma.json
+obs coverage 60 0.08 ',"sigma":0.1' >o_cannot.json
+obs coverage 1.5 -0.08 ',"sigma":0.1' >o_speed.json
+GD=(gap diagnose --scene "$CI" --cache "$WORK/gap-bad-cache" --out out)
+E2 "o_unknown.json: observations\[0\] \(heap_volume\): unknown observable \(known: deposited_volume_per_area" out "observations: unknown observable" -- timeout 60 "$EXE" "${GD[@]}" --real o_unknown.json
+E2 "o_nosigma.json: observations\[0\] \(coverage\): missing \"sigma\"" out "observations: missing sigma" -- timeout 60 "$EXE" "${GD[@]}" --real o_nosigma.json
+E2 "o_negsigma.json: observations\[0\] \(coverage\): \"sigma\" is negative" out "observations: negative sigma" -- timeout 60 "$EXE" "${GD[@]}" --real o_negsigma.json
+E2 "o_cannot.json: observations\[0\]: the scene cannot run gap_over_D=60" out "observations: a gap the scene cannot run" -- timeout 60 "$EXE" "${GD[@]}" --real o_cannot.json
+E2 "o_speed.json: observations\[0\] \(coverage\): \"speed\" must be > 0" out "observations: a negative speed" -- timeout 60 "$EXE" "${GD[@]}" --real o_speed.json
+if [ -e "$WORK/gap-bad-cache" ] && [ -n "$(ls -A "$WORK/gap-bad-cache" 2>/dev/null)" ]; then
+  bad "observations: no simulation ran for a bad file" "$(ls "$WORK/gap-bad-cache" | head -3 | tr '\n' ' ')"
+else
+  ok "observations: no simulation ran for a bad file"
+fi
+
 # ---------------------------------------------------------------- commands and options
 # Known gap (app/main.cpp): CLI11 answers an unknown command with "A subcommand is required",
 # which does not name the word; exit 2 and one line are checked, the wording is reported.
@@ -281,6 +302,30 @@ if [ "${CLI_SKIP_RUNS:-0}" != 1 ]; then
   head -c 100 /dev/urandom >corrupt/checkpoint.bin
   E2 "checkpoint" - "corrupt checkpoint: --resume refuses" -- "$EXE" run "$CI" "${TINY[@]}" --resume --quiet --out corrupt
   E2 "no checkpoint" - "--resume without a checkpoint" -- "$EXE" run "$CI" "${TINY[@]}" --resume --quiet --out nothing_here
+
+  # gap: the pipeline end to end with real runs of the tiny case (--fidelity paper: the scene as
+  # given): a blind selftest trial (cohesion hidden; 2 gaps, the second withheld), then a user's
+  # path: one measured run, gap observe, gap diagnose (the model runs come from the cache).
+  GT=(--scene "$CI" "${TINY[@]}" --fidelity paper --effects cohesion --grid 1 --replicates 1
+      --baseline-replicates 2 --jobs 2 --cache "$WORK/gap-cache")
+  T0=$SECONDS
+  if "$EXE" gap selftest "${GT[@]}" --trials 1 --truth-replicates 1 --gaps 1.5 2.0 --out gst >gst.log 2>&1 &&
+     grep -q '"n_trials": 1' gst/selftest.json && grep -q '"hidden_effect": "cohesion"' gst/selftest.json &&
+     [ -s gst/trial1/report.md ] && [ -s gst/trial1/gap_map.png ] && [ -s gst/trial1/gap_report.json ]; then
+    ok "gap selftest: one blind trial with real runs ($((SECONDS - T0)) s): $(tail -1 gst.log | cut -c1-90)"
+  else
+    bad "gap selftest: one blind trial with real runs" "$(tail -5 gst.log | tr '\n' '|')"
+  fi
+  T0=$SECONDS
+  if "$EXE" run "$CI" "${TINY[@]}" --set material.cohesion_multiplier=8 --set run.seed=77 --quiet --out greal >greal.log 2>&1 &&
+     "$EXE" gap observe greal --out gobs.json >gobs.log 2>&1 && grep -q '"observable": "coverage"' gobs.json &&
+     "$EXE" gap diagnose "${GT[@]}" --real gobs.json --out gdiag >gdiag.log 2>&1 &&
+     grep -q '"best_effect"' gdiag/gap_report.json && grep -q '^## 1. Where does the gap lie' gdiag/report.md &&
+     grep -q '^## 2. Which unmodelled effect causes it' gdiag/report.md && grep -q '^## 3. How far does the gap shrink' gdiag/report.md; then
+    ok "gap observe + diagnose of a measured run ($((SECONDS - T0)) s): $(tail -1 gdiag.log | cut -c1-90)"
+  else
+    bad "gap observe + diagnose of a measured run" "$(tail -3 gobs.log gdiag.log greal.log 2>/dev/null | tr '\n' '|')"
+  fi
 fi
 
 echo "cli battery: $PASS passed, $FAIL failed"

@@ -103,12 +103,15 @@ TEST(EffectRegistry, AtLeastSixEffectsEachWithValidKeysOffValueRangeAndAGridThro
   EXPECT_DOUBLE_EQ(gr[0], rr->baseline(base));
   EXPECT_NEAR(gr[1], 0.5 * (gr[0] + rr->hi), 1e-12);
   EXPECT_DOUBLE_EQ(gr[2], rr->hi);
-  // an effect with the baseline inside the range keeps the range ends
+  // an effect with the baseline inside the range: the near end, the baseline, and the points
+  // to the far end evenly (cohesion, log: 0.5 | 1, sqrt(8), 8)
   const gap::Effect* co = gap::find_effect("cohesion");
   const auto gc = co->grid(base, 2);
-  ASSERT_EQ(gc.size(), 3u);
-  EXPECT_NEAR(gc.front(), co->lo, 1e-12);
-  EXPECT_NEAR(gc.back(), co->hi, 1e-9);
+  ASSERT_EQ(gc.size(), 4u);
+  EXPECT_NEAR(gc[0], co->lo, 1e-12);
+  EXPECT_NEAR(gc[1], co->baseline(base), 1e-12);
+  EXPECT_NEAR(gc[2], std::sqrt(co->baseline(base) * co->hi), 1e-9);
+  EXPECT_NEAR(gc[3], co->hi, 1e-9);
   EXPECT_THROW(gap::parse_effect_list("cohesion,drag"), InputError);
   EXPECT_EQ(gap::parse_effect_list("cohesion,fines").size(), 2u);
 }
