@@ -14,7 +14,7 @@ scene=$here/assets/scenes/ci.toml
 fast=(--set powder.clumps=150 --set run.layer_length_over_D=10 --set run.analysis_length_over_D=8
       --set domain.length_over_D=40 --set domain.width_over_D=5 --set bed.heap_length_over_D=4
       --set output.checkpoint_minutes=1000 --set output.snapshot_interval_over_t0=1000)
-mkdir -p "$out"
+mkdir -p "$out/real"
 runs=()
 for gap in 1.5 2.5 2.0; do
   for seed in 201 202; do
@@ -28,6 +28,9 @@ for gap in 1.5 2.5 2.0; do
   done
 done
 wait
+for d in "${runs[@]}"; do
+  [ -f "$d/summary.json" ] || { echo "gap_worked_case: $d did not finish (see $d.log)" >&2; exit 1; }
+done
 "$sl" gap observe "${runs[@]}" --pool-spread --out "$out/obs.json"
 "$sl" gap diagnose --real "$out/obs.json" --scene "$scene" --fidelity fast --jobs 2 --replicates 2 \
   --withhold gap_over_D=2.0 --out "$out/diag"
