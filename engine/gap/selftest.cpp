@@ -51,8 +51,10 @@ SelftestResult selftest(const scene::Scene& base, const SelftestOptions& opt, Si
   int named = 0;
   std::vector<double> shrinks, rel_errors;
   std::ostringstream md;
-  md << "| trial | hidden | strength | named | fitted | interval | confounded | withheld shrink |\n"
-        "|---|---|---|---|---|---|---|---|\n";
+  // "baseline chi2": the calibration misfit of the model without the hidden effect over its n
+  // points; near n, the effect hid inside the noise and "none" is what the data support
+  md << "| trial | hidden | strength | baseline chi2 / n | named | fitted | interval | confounded | withheld shrink |\n"
+        "|---|---|---|---|---|---|---|---|---|\n";
   for (int t = 0; t < opt.trials; ++t) {
     const Effect* e = hidden[static_cast<size_t>(powder::uniform01(rng) * hidden.size()) % hidden.size()];
     const double b = e->baseline ? e->baseline(base) : e->off;
@@ -115,8 +117,10 @@ SelftestResult selftest(const scene::Scene& base, const SelftestOptions& opt, Si
     tr["calibration_shrink"] = sh.contains("calibration") ? sh["calibration"]["fraction"] : nlohmann::json(nullptr);
     trials.push_back(tr);
     char line[512];
-    std::snprintf(line, sizeof line, "| %d | %s | %.4g | %s%s | %.4g | %s | %s | %s |\n", t + 1, e->name.c_str(), s,
-                  dg.best_effect.c_str(), ok ? " (yes)" : " (no)", dg.best_strength,
+    const double b_chi2 = tr.value("baseline_chi2_calibration", std::nan(""));
+    const int n_cal = tr.value("n_calibration", 0);
+    std::snprintf(line, sizeof line, "| %d | %s | %.4g | %.1f / %d | %s%s | %.4g | %s | %s | %s |\n", t + 1, e->name.c_str(),
+                  s, b_chi2, n_cal, dg.best_effect.c_str(), ok ? " (yes)" : " (no)", dg.best_strength,
                   dg.report.contains("best_strength_ci") ? dg.report["best_strength_ci"].dump().c_str() : "-",
                   nlohmann::json(dg.confounded_with).dump().c_str(),
                   std::isfinite(shrink) ? (std::to_string(static_cast<int>(std::round(100 * shrink))) + " %").c_str() : "-");

@@ -181,7 +181,11 @@ TEST(Selftest, BlindTrialsWithAnAnalyticSimulatorNameTheHiddenEffectAndReuseTheR
     EXPECT_TRUE(t.contains("hidden_effect"));
     EXPECT_TRUE(t.contains("hidden_strength"));
     EXPECT_TRUE(t.contains("withheld_shrink"));
+    // how visible the hidden effect was: the baseline's calibration misfit over its points
+    EXPECT_GT(t.value("baseline_chi2_calibration", -1.0), 0.0);
+    EXPECT_GT(t.value("n_calibration", 0), 0);
   }
+  EXPECT_NE(r.markdown.find("| baseline chi2 / n |"), std::string::npos);
 }
 
 // An engine whose cohesion response holds only at the simulated grid strengths: a fit between
