@@ -45,24 +45,21 @@ double value_of(const RunObservables& r, const Observation& o) {
   return it == r.scalar.end() ? kNaN : it->second;
 }
 
-double chi2_over(const std::vector<double>& z, const std::vector<bool>& use, int* n = nullptr) {
+// The sum of misfit(z, huber_k) (stats.h) over the finite z where use[i], and their count:
+// chi^2 with k = 0; with k > 0 what the attribution ranks by.
+double loss_over(const std::vector<double>& z, const std::vector<bool>& use, double huber_k, int* n = nullptr) {
   double c = 0;
   int k = 0;
   for (size_t i = 0; i < z.size(); ++i)
     if (use[i] && std::isfinite(z[i])) {
-      c += z[i] * z[i];
+      c += misfit(z[i], huber_k);
       ++k;
     }
   if (n) *n = k;
   return c;
 }
-
-// The sum of misfit(z, huber_k) (stats.h): what the attribution ranks by; chi2_over with k = 0.
-double loss_over(const std::vector<double>& z, const std::vector<bool>& use, double huber_k) {
-  double c = 0;
-  for (size_t i = 0; i < z.size(); ++i)
-    if (use[i] && std::isfinite(z[i])) c += misfit(z[i], huber_k);
-  return c;
+double chi2_over(const std::vector<double>& z, const std::vector<bool>& use, int* n = nullptr) {
+  return loss_over(z, use, 0.0, n);
 }
 
 }  // namespace
@@ -228,7 +225,7 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
     std::vector<std::string> grp(N);
     for (size_t i = 0; i < N; ++i) {
       const auto& ob = real.items[i];
-      grp[i] = ob.observable + (ob.at_over_D ? "@" + g(*ob.at_over_D) : "") + ",U=" + g(ob.speed);
+      grp[i] = ob.noise_group();
     }
     sd = pooled_sd(grp, sd);
   }

@@ -47,6 +47,9 @@ const ObservableInfo* find_observable(const std::string& name) {
   return nullptr;
 }
 
+std::string Observation::noise_group() const {
+  return observable + (at_over_D ? "@" + fmt(*at_over_D) : "") + ",U=" + fmt(speed);
+}
 std::string Observation::condition() const { return "gap=" + fmt(gap_over_D) + ",U=" + fmt(speed); }
 std::string Observation::key() const {
   return observable + "@" + condition() + (at_over_D ? ",at=" + fmt(*at_over_D) : "");
@@ -343,7 +346,7 @@ Observations combine_runs(const std::vector<RunObservables>& runs, double rel_fl
     std::vector<std::string> grp;
     std::vector<double> sd;
     for (const auto& o : out.items) {
-      grp.push_back(o.observable + (o.at_over_D ? "@" + fmt(*o.at_over_D) : "") + ",U=" + fmt(o.speed));
+      grp.push_back(o.noise_group());
       sd.push_back(has_spread[grp.size() - 1] ? o.spread : std::nan(""));
     }
     sd = pooled_sd(grp, sd);

@@ -33,6 +33,9 @@ struct Observation {
   // "observable@gap=1.5,U=0.08[,at=1.5]": identifies the point across files.
   std::string key() const;
   std::string condition() const;  // "gap=1.5,U=0.08"
+  // the points whose simulation spread is pooled: one observable (and profile point) at one
+  // speed, over the gaps ("coverage,U=0.08", "ux_under_blade@1,U=0.08")
+  std::string noise_group() const;
 };
 
 struct Observations {
