@@ -13,6 +13,13 @@ std::string g(double v) {
   std::snprintf(b, sizeof b, "%.10g", v);
   return b;
 }
+
+// InputError naming the row of the first sample not after the one before it.
+void require_increasing_time(const CsvTable& table, const std::vector<double>& t) {
+  for (size_t i = 1; i < t.size(); ++i)
+    if (!(t[i] > t[i - 1]))
+      throw InputError(table.where(i) + ": column t: not after the previous sample (" + g(t[i]) + " <= " + g(t[i - 1]) + ")");
+}
 }  // namespace
 
 WakeSeries parse_wake_csv(std::string_view text, const std::string& name) {
@@ -21,10 +28,7 @@ WakeSeries parse_wake_csv(std::string_view text, const std::string& name) {
   s.name = name;
   s.t = t.col("t");
   s.px = t.col("px");
-  for (size_t i = 1; i < s.size(); ++i)
-    if (!(s.t[i] > s.t[i - 1]))
-      throw InputError(t.where(i) + ": column t: not after the previous sample (" + g(s.t[i]) +
-                       " <= " + g(s.t[i - 1]) + ")");
+  require_increasing_time(t, s.t);
   return s;
 }
 
@@ -63,6 +67,62 @@ BurstResult analyse_bursts(const WakeSeries& s, double threshold) {
   r.mean_px = sum / s.size();
   r.rate_hz = r.duration_s > 0 ? r.peaks.size() / r.duration_s : 0.0;
   return r;
+}
+
+WakeDetail parse_wake_detail_csv(std::string_view text, const std::string& name) {
+  CsvTable t = parse_csv(text, name, CsvSpec{{"t", "px_back", "ux_min_over_U", "clumps"}, {}, false});
+  WakeDetail d;
+  d.name = name;
+  d.t = t.col("t");
+  d.px_back = t.col("px_back");
+  d.ux_min_over_U = t.col("ux_min_over_U");
+  d.clumps = t.col("clumps");
+  require_increasing_time(t, d.t);
+  for (size_t i = 0; i < d.size(); ++i) {
+    if (d.px_back[i] > 0) throw InputError(t.where(i) + ": column px_back: " + g(d.px_back[i]) + " > 0 (a backward sum)");
+    if (d.ux_min_over_U[i] > 0) throw InputError(t.where(i) + ": column ux_min_over_U: " + g(d.ux_min_over_U[i]) + " > 0");
+    if (d.clumps[i] < 0) throw InputError(t.where(i) + ": column clumps: negative");
+  }
+  return d;
+}
+
+WakeDetail read_wake_detail_csv(const std::string& path) { return parse_wake_detail_csv(read_text_file(path), path); }
+
+WakeDetail restrict_wake_detail(const WakeDetail& d, double t_from, double t_to) {
+  WakeDetail r;
+  r.name = d.name;
+  for (size_t i = 0; i < d.size(); ++i)
+    if (d.t[i] >= t_from && d.t[i] <= t_to) {
+      r.t.push_back(d.t[i]);
+      r.px_back.push_back(d.px_back[i]);
+      r.ux_min_over_U.push_back(d.ux_min_over_U[i]);
+      r.clumps.push_back(d.clumps[i]);
+    }
+  return r;
+}
+
+BackwardResult analyse_backward(const WakeDetail& d, double threshold) {
+  BackwardResult r;
+  WakeSeries back{d.name, d.t, d.px_back};
+  r.peaks = analyse_bursts(back, threshold);
+  if (d.size() == 0) return r;
+  size_t fast = 0;
+  for (size_t i = 0; i < d.size(); ++i) {
+    r.ux_min_over_U = std::min(r.ux_min_over_U, d.ux_min_over_U[i]);
+    fast += d.ux_min_over_U[i] < -1.0;
+    r.mean_clumps += d.clumps[i];
+  }
+  r.share_faster_than_U = static_cast<double>(fast) / d.size();
+  r.mean_clumps /= d.size();
+  return r;
+}
+
+nlohmann::json backward_json(const BackwardResult& r, double t0) {
+  nlohmann::json j = bursts_json(r.peaks, t0);
+  j["ux_min_over_U"] = r.ux_min_over_U;
+  j["share_of_samples_with_a_clump_back_faster_than_U"] = r.share_faster_than_U;
+  j["mean_clumps"] = r.mean_clumps;
+  return j;
 }
 
 nlohmann::json bursts_json(const BurstResult& r, double t0) {

@@ -37,6 +37,28 @@ struct BurstResult {
 
 BurstResult analyse_bursts(const WakeSeries& s, double threshold = -1.0);
 nlohmann::json bursts_json(const BurstResult& r, double t0);
+
+// wake_detail.csv (written beside wake.csv): header `t,px_back,ux_min_over_U,clumps`, the part
+// of p_x carried by the clumps moving backwards (u_x < 0), the fastest backward u_x / U and the
+// number of clumps in the region. The net p_x can hide a burst under the layer that the blade
+// still drags forward; the backward part cannot.
+struct WakeDetail {
+  std::string name;
+  std::vector<double> t, px_back, ux_min_over_U, clumps;
+  size_t size() const { return t.size(); }
+};
+WakeDetail parse_wake_detail_csv(std::string_view text, const std::string& name);
+WakeDetail read_wake_detail_csv(const std::string& path);
+WakeDetail restrict_wake_detail(const WakeDetail& d, double t_from, double t_to);
+
+struct BackwardResult {
+  BurstResult peaks;               // negative peaks of px_back below the threshold
+  double ux_min_over_U = 0.0;      // the fastest backward clump of the series
+  double share_faster_than_U = 0;  // share of samples with a clump moving back faster than U
+  double mean_clumps = 0.0;
+};
+BackwardResult analyse_backward(const WakeDetail& d, double threshold = -1.0);
+nlohmann::json backward_json(const BackwardResult& r, double t0);
 std::string bursts_csv(const BurstResult& r);  // t,px of each peak
 
 }  // namespace spreadlab::analysis

@@ -146,7 +146,7 @@ PlotSpec fig16_jams(const std::vector<JamCurve>& curves, bool with_baseline) {
   return s;
 }
 
-PlotSpec fig17_wake(const WakeSeries& w, const BurstResult& b, double t0, double gap) {
+PlotSpec fig17_wake(const WakeSeries& w, const BurstResult& b, double t0, double gap, const WakeDetail* detail) {
   PlotSpec s;
   s.title = "Fig. 17: x-momentum in the wake, " + gap_label(gap);
   s.xlabel = "t / t_0";
@@ -157,6 +157,11 @@ PlotSpec fig17_wake(const WakeSeries& w, const BurstResult& b, double t0, double
   PlotSeries pk{"bursts (peaks below " + num(b.threshold) + ")", {}, {}, "points pt 7 lc rgb 'red'"};
   for (const auto& p : b.peaks) pk.x.push_back(p.t / t0), pk.y.push_back(p.px);
   s.series.push_back(pk);
+  if (detail) {
+    PlotSeries back{"backward part (clumps with u_x < 0)", {}, detail->px_back, "lines lw 1"};
+    for (double t : detail->t) back.x.push_back(t / t0);
+    s.series.push_back(back);
+  }
   s.functions.push_back({"threshold", num(b.threshold)});
   s.width = 1200;
   return s;

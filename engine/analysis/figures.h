@@ -40,7 +40,8 @@ struct JamCurve {
 JamCurve jam_curve(double gap_over_D, const JamResult& r);
 PlotSpec fig16_jams(const std::vector<JamCurve>& curves, bool with_baseline);
 
-PlotSpec fig17_wake(const WakeSeries& s, const BurstResult& b, double t0, double gap_over_D);
+// detail (may be null): its backward part drawn as a second line.
+PlotSpec fig17_wake(const WakeSeries& s, const BurstResult& b, double t0, double gap_over_D, const WakeDetail* detail = nullptr);
 PlotSpec fig_segregation(const std::vector<Composition>& parts);
 
 }  // namespace spreadlab::analysis

@@ -1,6 +1,7 @@
 #include "engine/analysis/run_analysis.h"
 
 #include <filesystem>
+#include <optional>
 
 #include "engine/analysis/bursts.h"
 #include "engine/analysis/csv.h"
@@ -196,7 +197,13 @@ OutputSet analyse_run(const std::string& dir) {
     BurstResult br = analyse_bursts(w);
     s["A7_bursts"] = bursts_json(br, t0);
     out.add("bursts.csv", bursts_csv(br));
-    add_plot(out, "fig17_wake.png", fig17_wake(w, br, t0, gap));
+    std::optional<WakeDetail> detail;
+    if (exists(dir + "/wake_detail.csv")) {  // runs of older versions have none
+      detail = read_wake_detail_csv(dir + "/wake_detail.csv");
+      if (info.has_window) detail = restrict_wake_detail(*detail, info.t_start, info.t_end);
+      s["A7_bursts"]["backward"] = backward_json(analyse_backward(*detail), t0);
+    }
+    add_plot(out, "fig17_wake.png", fig17_wake(w, br, t0, gap, detail ? &*detail : nullptr));
   } else {
     skip("wake.csv", "A7");
     skipped.push_back("A7_bursts");

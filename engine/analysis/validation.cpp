@@ -62,6 +62,10 @@ std::string fmt(double v, int digits = 3) {
 std::string gap_str(double g) { return fmt(g, 4) + " D"; }
 std::string gap_file(double g) { return "gap" + fmt(g, 4); }
 
+std::string state_hash_of(const ValidationRun& r) {
+  return r.run.is_object() && r.run.contains("state_hash") && r.run["state_hash"].is_string() ? r.run["state_hash"].get<std::string>() : "";
+}
+
 // ---------------------------------------------------------------------------------------------
 // Reading the summaries: a missing key is "not measured"; a key of the wrong type is bad input.
 
@@ -300,6 +304,9 @@ RunData run_data(const ValidationRun& r) {
   if (const json* jj = find_path(s, "A6_jams")) read_jams(*jj, name, d);
   take("A7_bursts.n_peaks", "a7.n_peaks");
   take("A7_bursts.rate_hz", "a7.rate_hz");
+  take("A7_bursts.backward.n_peaks", "a7.back_n_peaks");
+  take("A7_bursts.backward.min_px", "a7.back_min_px");
+  take("A7_bursts.backward.ux_min_over_U", "a7.back_ux_min");
   if (const json* seg = find_path(s, "A8_segregation")) a8_derived(*seg, name, d.v);
   return d;
 }
@@ -364,6 +371,17 @@ struct Ctx {
   }
   bool ran(double gap) const {
     return std::any_of(gaps.begin(), gaps.end(), [&](double g) { return same_gap(g, gap); });
+  }
+  // The per-gap figure FILE (a run's analysis/FILE) as named in the figure folder: the archived
+  // copy of the first run at the gap that has it, else a name that the report marks missing.
+  std::vector<FigureCopy> copies;
+  std::vector<double> copy_gaps;  // the gap of each copy
+  std::string fig(const std::string& file, const std::string& prefix, double gap) const {
+    for (size_t i = 0; i < copies.size(); ++i)
+      if (same_gap(copy_gaps[i], gap) && copies[i].name.size() >= file.size() &&
+          copies[i].name.compare(copies[i].name.size() - file.size(), file.size(), file) == 0)
+        return copies[i].name;
+    return prefix + gap_file(gap) + ".png";
   }
 };
 
@@ -588,7 +606,7 @@ void f8(const Ctx& c, const json&, FindingResult& r) {
                            "longest-patch count per seed: max " + fmt(at3->stat.max) + " (n = " + std::to_string(at3->stat.n) + ")"});
   r.quantities = {n, lng};
   r.figures = {kFig13};
-  for (double g : c.gaps) r.figures.push_back("patch_map_" + gap_file(g) + ".png");
+  for (double g : c.gaps) r.figures.push_back(c.fig("/patch_map.png", "patch_map_", g));
 }
 
 void f9(const Ctx& c, const json& f, FindingResult& r) {
@@ -677,7 +695,7 @@ void f12(const Ctx& c, const json& f, FindingResult& r) {
                  [&](double v) { return within(v, lref, kTol.longest_jam_abs); }, r.checks);
   r.quantities = {exp, tau, lg, hz, c.quantity("a6.short_baseline_hz", "Poisson baseline, shortest bin", "Hz")};
   r.figures = {kFig16};
-  if (c.ran(1.5)) r.figures.push_back("fig16_jams_" + gap_file(1.5) + ".png");
+  if (c.ran(1.5)) r.figures.push_back(c.fig("/fig16_jams.png", "fig16_jams_", 1.5));
 }
 
 void f13(const Ctx& c, const json&, FindingResult& r) {
@@ -705,7 +723,13 @@ void f14(const Ctx& c, const json&, FindingResult& r) {
   }, r.checks);
   r.checks.push_back(decrease_check(rate, "fewer bursts as the gap grows", std::nullopt));
   r.quantities = {n, rate};
-  for (double g : c.gaps) r.figures.push_back("fig17_wake_" + gap_file(g) + ".png");
+  // Shown, not judged: the backward part of p_x alone (runs that recorded wake_detail.csv), which
+  // tells a burst hidden under the forward-dragged layer from no burst at all.
+  for (const auto& q : {c.quantity("a7.back_n_peaks", "negative peaks of the backward part alone < -1", ""),
+                        c.quantity("a7.back_min_px", "lowest backward part of p_x", ""),
+                        c.quantity("a7.back_ux_min", "fastest backward clump u_x/U", "")})
+    if (!q.by_gap.empty()) r.quantities.push_back(q);
+  for (double g : c.gaps) r.figures.push_back(c.fig("/fig17_wake.png", "fig17_wake_", g));
 }
 
 void f15(const Ctx& c, const json&, FindingResult& r) {
@@ -720,7 +744,7 @@ void f15(const Ctx& c, const json&, FindingResult& r) {
   per_gap_checks(layer, {1.5}, "layer depleted of large (ratio <= " + fmt(kTol.depleted) + ")",
                  [](double v) { return v <= kTol.depleted ? CheckStatus::pass : CheckStatus::fail; }, r.checks);
   r.quantities = {heap, layer};
-  for (double g : c.gaps) r.figures.push_back("fig_segregation_" + gap_file(g) + ".png");
+  for (double g : c.gaps) r.figures.push_back(c.fig("/fig_segregation.png", "fig_segregation_", g));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -773,6 +797,7 @@ json run_conditions(const ValidationRun& r, const RunData& d) {
     if (r.run.is_object() && r.run.contains(k) && r.run[k].is_string()) { commit = r.run[k].get<std::string>(); break; }
   c["commit"] = commit;
   c["scene"] = r.scene_name.empty() ? json(nullptr) : json(r.scene_name);
+  if (!r.archived_from.empty()) c["archived_from"] = r.archived_from;
   for (const auto& [sec, key] : {std::pair{"powder", "shape"}, std::pair{"powder", "shapes_file"}, std::pair{"run", "layer_length_over_D"},
                                  std::pair{"contact", "normal"}})
     if (std::string v = scene_value(r.scene_text, sec, key); !v.empty()) c[std::string("scene_") + key] = v;
@@ -782,6 +807,18 @@ json run_conditions(const ValidationRun& r, const RunData& d) {
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
+
+std::string archive_label(const ValidationRun& r) {
+  std::string label = "run";
+  if (const json* g = r.analysis.is_object() ? find_path(r.analysis, "gap_over_D") : nullptr; g && g->is_number())
+    label = gap_file(g->get<double>());
+  if (r.run.is_object() && r.run.contains("seed") && r.run["seed"].is_number()) {
+    const double seed = r.run["seed"].get<double>();
+    label += "-seed" + (seed == std::floor(seed) && std::fabs(seed) < 1e15 ? std::to_string(static_cast<long long>(seed)) : fmt(seed, 6));
+  }
+  if (const std::string h = state_hash_of(r); !h.empty()) label += "-" + h.substr(0, 8);
+  return label;
+}
 
 Stat stat_of(const std::vector<double>& v) {
   Stat s;
@@ -893,6 +930,19 @@ ValidationResult validate_runs(const std::vector<ValidationRun>& runs, const jso
   res.paper_conditions = findings.value("conditions", json::object());
   res.findings_source = findings.value("source", "");
 
+  // Per-gap figures: those of the first run (lowest seed) at each gap that has them, kept in the
+  // run's archive folder.
+  for (double g : c.gaps)
+    for (const char* file : {"patch_map.png", "fig17_wake.png", "fig_segregation.png", "fig16_jams.png"})
+      for (const auto& [d, r] : data)
+        if (same_gap(d.gap, g) && r->figures.count(file)) {
+          const std::string label = r->label.empty() ? archive_label(*r) : r->label;
+          c.copies.push_back({r->dir + "/analysis/" + file, "runs/" + label + "/analysis/" + file});
+          c.copy_gaps.push_back(g);
+          break;
+        }
+  res.copies = c.copies;
+
   res.deposit = deposit_quantity(c, &res.warnings);
   const Quantity& dep = res.deposit;
   res.deposit_fit = fit_means(dep);
@@ -924,18 +974,6 @@ ValidationResult validate_runs(const std::vector<ValidationRun>& runs, const jso
     res.findings.push_back(std::move(r));
   }
   std::sort(res.findings.begin(), res.findings.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
-
-  // Per-gap figures: copied from the first run (lowest seed) at each gap that has them.
-  const std::vector<std::pair<std::string, std::string>> per_gap = {
-      {"patch_map.png", "patch_map_"}, {"fig17_wake.png", "fig17_wake_"},
-      {"fig_segregation.png", "fig_segregation_"}, {"fig16_jams.png", "fig16_jams_"}};
-  for (double g : c.gaps)
-    for (const auto& [file, prefix] : per_gap)
-      for (const auto& [d, r] : data)
-        if (same_gap(d.gap, g) && r->figures.count(file)) {
-          res.copies.push_back({r->dir + "/analysis/" + file, prefix + gap_file(g) + ".png"});
-          break;
-        }
   return res;
 }
 
@@ -1237,6 +1275,12 @@ namespace fs = std::filesystem;
 ValidationRun load_run(const std::string& dir) {
   ValidationRun r;
   r.dir = dir;
+  if (fs::is_regular_file(dir + "/archive.json")) {
+    const json a = read_json_input(dir + "/archive.json");
+    if (!a.is_object() || !a.contains("archived_from") || !a["archived_from"].is_string())
+      throw InputError(dir + "/archive.json: key 'archived_from' must be a string");
+    r.archived_from = a["archived_from"].get<std::string>();
+  }
   r.analysis_name = dir + "/analysis/summary.json";
   if (!fs::is_regular_file(r.analysis_name))
     throw InputError(r.analysis_name + ": missing (run `spreadlab analyze " + dir + "` first)");
@@ -1251,6 +1295,7 @@ ValidationRun load_run(const std::string& dir) {
   return r;
 }
 
+
 }  // namespace
 
 json read_json_input(const std::string& path) {
@@ -1264,16 +1309,40 @@ json read_json_input(const std::string& path) {
 std::vector<ValidationRun> load_validation_inputs(const std::vector<std::string>& dirs, std::vector<std::string>* warnings) {
   std::vector<ValidationRun> runs;
   std::set<std::string> seen;
+  std::map<std::string, size_t> by_label;  // archive label -> index in runs
   auto add = [&](const std::string& dir) {
     std::error_code ec;
     const std::string key = fs::weakly_canonical(dir, ec).string();
     if (!seen.insert(ec ? dir : key).second) return;  // the same run named twice counts once
-    runs.push_back(load_run(dir));
+    ValidationRun r = load_run(dir);
+    // An archived run keeps its folder's name; a live one gets the label of its contents.
+    const std::string base = r.archived_from.empty() ? archive_label(r) : fs::path(dir).filename().string();
+    const std::string hash = state_hash_of(r);
+    if (auto it = by_label.find(base); it != by_label.end() && !hash.empty() && state_hash_of(runs[it->second]) == hash) {
+      if (warnings)
+        warnings->push_back("warning: " + dir + " is the same run as " + runs[it->second].dir + " (state hash " + hash + "): counted once");
+      return;
+    }
+    r.label = base;
+    for (int k = 2; by_label.count(r.label); ++k) r.label = base + "-" + std::to_string(k);
+    by_label[r.label] = runs.size();
+    runs.push_back(std::move(r));
   };
   for (std::string d : dirs) {
     while (d.size() > 1 && d.back() == '/') d.pop_back();
     if (!fs::is_directory(d)) throw InputError(d + ": not a directory");
     const std::string sweep = d + "/sweep.json";
+    if (!fs::is_regular_file(sweep) && !fs::exists(d + "/analysis")) {
+      // A report's archive: every sub-folder with an archive.json, in name order.
+      std::vector<std::string> archived;
+      for (const auto& e : fs::directory_iterator(d))
+        if (e.is_directory() && fs::is_regular_file(e.path() / "archive.json")) archived.push_back(e.path().string());
+      std::sort(archived.begin(), archived.end());
+      if (!archived.empty()) {
+        for (const auto& a : archived) add(a);
+        continue;
+      }
+    }
     if (!fs::is_regular_file(sweep)) { add(d); continue; }
     const json m = read_json_input(sweep);
     if (!m.contains("runs") || !m["runs"].is_array()) throw InputError(sweep + ": key 'runs' must be an array");
@@ -1300,6 +1369,18 @@ OutputSet validation_outputs(const std::vector<ValidationRun>& runs, const json&
     out.add(dir + "/" + name, std::move(bytes));
   };
   for (const auto& c : r.copies) add_png(c.name, read_text_file(c.source));
+  // The archive: what each run gives the report, under its label.
+  for (const auto& run : runs) {
+    const std::string a = dir + "/runs/" + (run.label.empty() ? archive_label(run) : run.label);
+    const std::string from = run.archived_from.empty() ? run.dir : run.archived_from;
+    out.add(a + "/archive.json", json({{"archived_from", from},
+                                       {"what", "the inputs of spreadlab validate from this run; regenerate with "
+                                                "spreadlab validate <this folder's parent> ..."}})
+                                         .dump(2) + "\n");
+    out.add(a + "/analysis/summary.json", run.analysis.dump(2) + "\n");
+    if (!run.run.is_null()) out.add(a + "/summary.json", run.run.dump(2) + "\n");
+    if (!run.scene_text.empty()) out.add(a + "/scene.toml", run.scene_text);
+  }
 
   // Cross-gap curves: the first run (lowest seed) of each gap, so that every curve is one gap.
   std::vector<json> reps;

@@ -38,7 +38,16 @@ struct ValidationRun {
   std::string scene_name;      // RUNDIR/scene.toml ("" when absent)
   std::string scene_text;
   std::set<std::string> figures;  // PNG file names present in RUNDIR/analysis/
+  std::string archived_from;      // RUNDIR/archive.json's "archived_from" ("" for a live run)
+  std::string label;              // its folder in the report's archive (archive_label when "")
 };
+
+// The run's folder name in the report's archive, FIG_DIR/runs/<label>/: "gap1.5-seed1-7c826b80"
+// (gap, seed, the first 8 hex digits of the state hash; parts that are absent are left out).
+// The archive holds what the report is made from (summary.json, scene.toml, analysis/summary.json
+// and the figures the report shows), so that `spreadlab validate FIG_DIR/runs ...` regenerates it
+// after the run directories are gone, and runs of later sessions add to it.
+std::string archive_label(const ValidationRun& r);
 
 struct Stat {
   int n = 0;
@@ -83,10 +92,10 @@ struct FindingResult {
   std::vector<std::string> figures;  // file names under the report's figure folder
 };
 
-// A figure copied from a run's analysis folder into the report's folder.
+// A figure copied from a run's analysis folder into the report's archive.
 struct FigureCopy {
   std::string source;  // RUNDIR/analysis/<file>
-  std::string name;    // in the figure folder
+  std::string name;    // in the figure folder: runs/<label>/analysis/<file>
 };
 
 struct ValidationResult {
@@ -127,14 +136,17 @@ std::string carry_prose(const std::string& old_markdown);
 // A JSON file; InputError naming it when missing or invalid.
 nlohmann::json read_json_input(const std::string& path);
 
-// Reads each directory: a sweep (DIR/sweep.json: its runs' DIR/<dir>/) or a run
-// (DIR/analysis/summary.json required). InputError naming the file for a missing or bad one;
-// a sweep's run without an analysis is skipped with a warning.
+// Reads each directory: a sweep (DIR/sweep.json: its runs' DIR/<dir>/), a run
+// (DIR/analysis/summary.json) or a report's archive (DIR/*/archive.json: each archived run).
+// InputError naming the file for a missing or bad one; a sweep's run without an analysis is
+// skipped with a warning. A run met twice (the same folder, or the same archive label and state
+// hash, e.g. a live run and its archived copy) counts once, with a warning for the copy; each run
+// gets its archive label, made unique.
 std::vector<ValidationRun> load_validation_inputs(const std::vector<std::string>& dirs,
                                                   std::vector<std::string>* warnings);
 
-// Everything under OUT: validation.md and FIG_DIR/ (validation.json, the CSVs, the copied and
-// the drawn cross-gap PNGs). Draws with gnuplot; a figure that cannot be drawn is a warning.
+// Everything under OUT: validation.md and FIG_DIR/ (validation.json, the CSVs, the drawn
+// cross-gap PNGs, and the archive FIG_DIR/runs/<label>/ of every run with the figures it gives). Draws with gnuplot; a figure that cannot be drawn is a warning.
 OutputSet validation_outputs(const std::vector<ValidationRun>& runs, const nlohmann::json& findings,
                              const std::string& findings_name, const std::string& command_line,
                              const std::string& prose);

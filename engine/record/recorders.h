@@ -37,11 +37,17 @@ class WakeRecorder {
  public:
   void sample(const Model& m, const State& s, const scene::CaseParams& c, double wake_length,
               double wake_height);
-  std::string csv() const;  // header t,px
+  std::string csv() const;         // header t,px
+  std::string detail_csv() const;  // header t,px_back,ux_min_over_U,clumps
   void save(std::string& out) const;
   void load(const std::string& in, size_t& pos, const std::string& origin);
 
-  std::vector<double> t, px;
+  // One entry per sample (sample() writes them), over the clumps in the wake region:
+  std::vector<double> t;              // s, the sample time
+  std::vector<double> px;             // 1, sum(m u_x) / (m0 U): the A7 series
+  std::vector<double> px_back;        // 1, the same sum over the clumps moving backwards (u_x < 0)
+  std::vector<double> ux_min_over_U;  // 1, the most negative u_x / U (0 when none is negative)
+  std::vector<double> clumps;         // 1, how many clumps the region holds
 };
 
 class ProfileRecorder {

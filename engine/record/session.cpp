@@ -18,7 +18,7 @@
 namespace spreadlab::record {
 
 namespace {
-const char kCkptMagic[8] = {'S', 'P', 'L', 'C', 'K', 'P', 'T', '1'};
+const char kCkptMagic[8] = {'S', 'P', 'L', 'C', 'K', 'P', 'T', '2'};  // 2: the wake recorder keeps its backward part
 
 std::string join(const std::string& dir, const std::string& name) {
   return (std::filesystem::path(dir) / name).string();
@@ -187,6 +187,9 @@ void SpreadingSession::resume(const std::string& path) {
   std::stringstream ss;
   ss << f.rdbuf();
   const std::string in = ss.str();
+  if (in.size() >= 16 && in.compare(0, 7, std::string(kCkptMagic, 7)) == 0 && in[7] != kCkptMagic[7])
+    throw InputError(path + ": a checkpoint of another spreadlab version (format " + std::string(1, in[7]) + ", this one reads " +
+                     std::string(1, kCkptMagic[7]) + "): run again without --resume");
   if (in.size() < 16 || in.compare(0, 8, std::string(kCkptMagic, 8)) != 0)
     throw InputError(path + ": not a spreadlab checkpoint");
   uint64_t sum = 0;
@@ -234,6 +237,7 @@ nlohmann::json SpreadingSession::finish(double wall_session, int64_t steps_sessi
     write_file_atomic(join(out_dir_, "heap.csv"), heap_csv(m, st));
     write_file_atomic(join(out_dir_, "flow.csv"), flow_.csv(st.time));
     write_file_atomic(join(out_dir_, "wake.csv"), wake_.csv());
+    write_file_atomic(join(out_dir_, "wake_detail.csv"), wake_.detail_csv());
     write_file_atomic(join(out_dir_, "profile_before.csv"), profiles_.before_csv(c_));
     write_file_atomic(join(out_dir_, "profile_under.csv"), profiles_.under_csv(c_));
   }

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -9,14 +10,24 @@ namespace spreadlab::record {
 void WakeRecorder::sample(const Model& m, const State& s, const scene::CaseParams& c, double wake_length,
                           double wake_height) {
   const double x1 = s.blade.x_front - m.blade.thickness, x0 = x1 - wake_length;
-  double p = 0;
+  // The backward part is kept apart because the net sum can hide a burst: a clump flying back
+  // at -U weighs -1 in p_x, and the layer still dragged forward just behind the blade adds to it.
+  double p = 0, back = 0, umin = 0;
+  size_t n = 0;
   for (size_t k = 0; k < s.n_clumps(); ++k) {
     const Vec3& x = s.pos[k];
     if (x.x < x0 || x.x >= x1 || x.z >= wake_height) continue;
-    p += m.types[static_cast<size_t>(s.clump_type[k])].mass * s.vel[k].x;
+    const double pk = m.types[static_cast<size_t>(s.clump_type[k])].mass * s.vel[k].x;
+    p += pk;
+    if (pk < 0) back += pk;
+    umin = std::min(umin, s.vel[k].x);
+    ++n;
   }
   t.push_back(s.time);
   px.push_back(p / (c.m0 * c.U));
+  px_back.push_back(back / (c.m0 * c.U));
+  ux_min_over_U.push_back(umin / c.U);
+  clumps.push_back(static_cast<double>(n));
 }
 
 std::string WakeRecorder::csv() const {
@@ -29,13 +40,21 @@ std::string WakeRecorder::csv() const {
   return o;
 }
 
+std::string WakeRecorder::detail_csv() const {
+  std::string o = "t,px_back,ux_min_over_U,clumps\n";
+  char buf[128];
+  for (size_t i = 0; i < t.size(); ++i) {
+    std::snprintf(buf, sizeof buf, "%.10g,%.10g,%.10g,%.0f\n", t[i], px_back[i], ux_min_over_U[i], clumps[i]);
+    o += buf;
+  }
+  return o;
+}
+
 void WakeRecorder::save(std::string& out) const {
-  put_vector(out, t);
-  put_vector(out, px);
+  for (const auto* v : {&t, &px, &px_back, &ux_min_over_U, &clumps}) put_vector(out, *v);
 }
 void WakeRecorder::load(const std::string& in, size_t& pos, const std::string& origin) {
-  get_vector(in, pos, t, origin);
-  get_vector(in, pos, px, origin);
+  for (auto* v : {&t, &px, &px_back, &ux_min_over_U, &clumps}) get_vector(in, pos, *v, origin);
 }
 
 void ProfileRecorder::sample(const Model&, const State& s, const scene::CaseParams& c) {

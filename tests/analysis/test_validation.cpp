@@ -354,6 +354,13 @@ TEST(Validation, F14Bursts) {
   EXPECT_EQ(verdict(runs, 14), Verdict::disagree);
   runs[0].analysis["A7_bursts"] = {{"n_peaks", 1}, {"rate_hz", 10.0}};
   EXPECT_EQ(verdict(runs, 14), Verdict::partly);
+  // the backward part is shown beside the verdict, not judged
+  runs[0].analysis["A7_bursts"]["backward"] = {{"n_peaks", 5}, {"min_px", -4.0}, {"ux_min_over_U", -6.0}};
+  const auto r = validate_runs(runs, paper_findings(), "f");
+  EXPECT_EQ(finding(r, 14).verdict, Verdict::partly);
+  ASSERT_EQ(finding(r, 14).quantities.size(), 5u);
+  EXPECT_EQ(finding(r, 14).quantities[4].name, "fastest backward clump u_x/U");
+  EXPECT_DOUBLE_EQ(finding(r, 14).quantities[4].by_gap[0].stat.mean, -6.0);
 }
 
 TEST(Validation, F15Segregation) {
@@ -459,12 +466,15 @@ TEST(Validation, LoadsRunAndSweepDirectories) {
   EXPECT_EQ(r.runs[0]["scene_shape"], "clumps");
   EXPECT_EQ(r.runs[0]["scene_layer_length_over_D"], "30.0");
   ASSERT_EQ(r.copies.size(), 1u);
-  EXPECT_EQ(r.copies[0].name, "fig17_wake_gap1.5.png");
+  EXPECT_EQ(runs[0].label, "gap1.5-seed7");  // no state hash in this summary
+  EXPECT_EQ(r.copies[0].name, "runs/gap1.5-seed7/analysis/fig17_wake.png");
   const OutputSet out = validation_outputs(runs, paper_findings(), "f", "cmd", "");
   std::set<std::string> names;
   for (const auto& f : out.files) names.insert(f.name);
   for (const char* n : {"validation.md", "validation/validation.json", "validation/values.csv", "validation/findings.csv",
-                        "validation/deposit.csv", "validation/fig17_wake_gap1.5.png"})
+                        "validation/deposit.csv", "validation/runs/gap1.5-seed7/analysis/fig17_wake.png",
+                        "validation/runs/gap1.5-seed7/archive.json", "validation/runs/gap1.5-seed7/analysis/summary.json",
+                        "validation/runs/gap1.5-seed7/summary.json", "validation/runs/gap1.5-seed7/scene.toml"})
     EXPECT_TRUE(names.count(n)) << n;
 
   write(root / "bare/summary.json", "{}");
@@ -474,5 +484,69 @@ TEST(Validation, LoadsRunAndSweepDirectories) {
   write(root / "badjson/analysis/summary.json", "{");
   EXPECT_NE(input_error([&] { load_validation_inputs({(root / "badjson").string()}, nullptr); }).find("invalid JSON"), std::string::npos);
   EXPECT_NE(input_error([&] { load_validation_inputs({(root / "nothing").string()}, nullptr); }).find("not a directory"), std::string::npos);
+  fs::remove_all(root);
+}
+
+// The report's archive (FIG_DIR/runs/<label>/) regenerates the same report once the run
+// directories are gone; a live run and its archived copy (same label and state hash) count once;
+// two different runs with one label stay apart.
+TEST(Validation, ArchiveRegeneratesTheReportAndCountsACopyOnce) {
+  const fs::path root = fs::temp_directory_path() / ("spreadlab-test-archive-" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  auto write = [](const fs::path& p, const std::string& s) {
+    fs::create_directories(p.parent_path());
+    std::ofstream(p) << s;
+  };
+  auto runs_in = paper_like_runs();
+  for (size_t i = 0; i < runs_in.size(); ++i) {
+    const fs::path d = root / "live" / ("g" + std::to_string(i));
+    write(d / "analysis/summary.json", runs_in[i].analysis.dump());
+    write(d / "analysis/patch_map.png", "PNG" + std::to_string(i));
+    write(d / "summary.json", json({{"seed", 1}, {"state_hash", "0123456789abcdef"}, {"commit", "abc1234"}}).dump());
+    write(d / "scene.toml", "[powder]\nshape = \"clumps\"\n");
+  }
+  const auto live = load_validation_inputs({(root / "live/g0").string(), (root / "live/g1").string(), (root / "live/g2").string(),
+                                            (root / "live/g3").string()},
+                                           nullptr);
+  ASSERT_EQ(live.size(), 4u);
+  EXPECT_EQ(live[0].label, "gap1.5-seed1-01234567");
+  const OutputSet first = validation_outputs(live, paper_findings(), "f", "cmd", "");
+  for (const auto& f : first.files) write(root / "docs" / f.name, f.bytes);
+  const fs::path arch = root / "docs/validation/runs";
+  ASSERT_TRUE(fs::is_regular_file(arch / "gap1.5-seed1-01234567/analysis/patch_map.png"));
+  EXPECT_NE(first.files[0].bytes.size(), 0u);
+
+  // From the archive alone: the same verdicts and the same figures, and where each run came from.
+  fs::remove_all(root / "live");
+  std::vector<std::string> warnings;
+  const auto archived = load_validation_inputs({arch.string()}, &warnings);
+  ASSERT_EQ(archived.size(), 4u);
+  EXPECT_TRUE(warnings.empty());
+  EXPECT_EQ(archived[0].archived_from, (root / "live/g0").string());
+  const auto a = validate_runs(live, paper_findings(), "f"), b = validate_runs(archived, paper_findings(), "f");
+  for (int id = 1; id <= 15; ++id) EXPECT_EQ(finding(a, id).verdict, finding(b, id).verdict) << id;
+  EXPECT_EQ(finding(a, 8).figures, finding(b, 8).figures);
+  EXPECT_EQ(b.runs[0]["archived_from"], (root / "live/g0").string());
+  const OutputSet second = validation_outputs(archived, paper_findings(), "f", "cmd", "");
+  std::map<std::string, std::string> f1, f2;
+  for (const auto& f : first.files) f1[f.name] = f.bytes;
+  for (const auto& f : second.files) f2[f.name] = f.bytes;
+  for (const char* n : {"validation/runs/gap2-seed1-01234567/analysis/patch_map.png", "validation/runs/gap2-seed1-01234567/archive.json",
+                        "validation/runs/gap2-seed1-01234567/analysis/summary.json", "validation/values.csv", "validation/findings.csv"})
+    EXPECT_EQ(f1[n], f2[n]) << n;
+
+  // The archive plus a live copy of one of its runs: counted once, with a warning.
+  const fs::path again = root / "again";
+  write(again / "analysis/summary.json", runs_in[0].analysis.dump());
+  write(again / "summary.json", json({{"seed", 1}, {"state_hash", "0123456789abcdef"}}).dump());
+  warnings.clear();
+  EXPECT_EQ(load_validation_inputs({arch.string(), again.string()}, &warnings).size(), 4u);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("is the same run as"), std::string::npos);
+  // Another run with the same gap and seed but another state hash: a second seed-like entry.
+  write(again / "summary.json", json({{"seed", 1}, {"state_hash", "01234567ffffffff"}}).dump());
+  const auto both = load_validation_inputs({arch.string(), again.string()}, nullptr);
+  ASSERT_EQ(both.size(), 5u);
+  EXPECT_EQ(both[4].label, "gap1.5-seed1-01234567-2");
   fs::remove_all(root);
 }

@@ -1,6 +1,7 @@
 // The spreading case end to end on a tiny scene: the poured bed rests without overlaps, the
 // blade lays a layer whose volume grows with the gap, the flow through the gap sums to the
 // layer's mass, snapshots decode, and a run stopped and resumed ends bit-identically.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include "engine/analysis/bursts.h"
 #include "engine/core/hash.h"
 #include "engine/record/session.h"
 #include "engine/record/snapshot.h"
@@ -114,9 +116,21 @@ TEST(SpreadingRun, LayerVolumeGrowsWithTheGapAndFlowSumsToTheLayerMass) {
   for (const auto& s : {a, b})
     EXPECT_NEAR(s["flow_mass"].get<double>(), s["layer_mass"].get<double>(), max_clump_mass);
   // the run directory holds what interfaces.md lists
-  for (const char* f : {"scene.toml", "summary.json", "layer.csv", "flow.csv", "wake.csv", "profile_before.csv",
-                        "profile_under.csv", "heap.csv", "heap_initial.csv"})
+  for (const char* f : {"scene.toml", "summary.json", "layer.csv", "flow.csv", "wake.csv", "wake_detail.csv",
+                        "profile_before.csv", "profile_under.csv", "heap.csv", "heap_initial.csv"})
     EXPECT_TRUE(fs::exists(tmp_dir("gap15") / f)) << f;
+  // the wake's backward part is a part of p_x: p_x = forward part (>= 0) + backward part (<= 0)
+  const auto wake = analysis::read_wake_csv((tmp_dir("gap15") / "wake.csv").string());
+  const auto detail = analysis::read_wake_detail_csv((tmp_dir("gap15") / "wake_detail.csv").string());
+  ASSERT_EQ(wake.size(), detail.size());
+  ASSERT_GT(wake.size(), 10u);
+  size_t occupied = 0;
+  for (size_t i = 0; i < wake.size(); ++i) {
+    EXPECT_EQ(wake.t[i], detail.t[i]);
+    EXPECT_LE(detail.px_back[i], std::min(wake.px[i], 0.0) + 1e-12) << i;
+    occupied += detail.clumps[i] > 0;
+  }
+  EXPECT_GT(occupied, 0u) << "the wake region never held a clump";
   const auto snaps = record::list_snapshots(tmp_dir("gap15").string());
   ASSERT_GE(snaps.size(), 2u);
   const record::Snapshot last = record::read_snapshot(snaps.back());
