@@ -324,8 +324,19 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
     double b;  // baseline strength
     double bic_v;
     std::vector<double> sig;
+    DetectionLimits detect;  // the strengths these data could tell from the baseline
   };
   std::vector<Cand> cands;
+  // How far the data can see: noise alone gives the baseline's calibration chi^2 with
+  // probability p; an effect is detectable where its signal reaches detect_s2 (stats.h).
+  const double detect_s2 = detectable_signal2(n_cal);
+  const double p_noise = chi2_p_value(chi2_cal0, n_cal);
+  rep["noise"] = {{"chi2_calibration", chi2_cal0},
+                  {"n_calibration", n_cal},
+                  {"p_value", p_noise},
+                  {"within_noise", p_noise > 0.05},
+                  {"detectable_signal2", detect_s2},
+                  {"detection_power", 0.8}};
   // every effect's grid in one batch (so `jobs` simulations run at a time)
   struct Pending {
     size_t cand, k, first, count;
@@ -363,6 +374,7 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
       if (!valid[i]) yy[i] = ss[i] = 1;  // masked out below
     c.fit = fit_strength(c.r, yy, ss, calib, 241, hk);
     c.bic_v = bic(c.fit.chi2, 1, n_cal);
+    c.detect = detection_limits(c.r, c.b, m0, e0, ss, calib, detect_s2);
     std::vector<double> mf, ef;
     c.r.at(c.fit.strength, mf, ef);
     for (size_t i = 0; i < N; ++i)
@@ -438,6 +450,8 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
                         {"chi2", c.fit.chi2},
                         {"bic", c.bic_v},
                         {"weight", w[k + 1]},
+                        {"detectable_below", std::isfinite(c.detect.below) ? nlohmann::json(c.detect.below) : nlohmann::json(nullptr)},
+                        {"detectable_above", std::isfinite(c.detect.above) ? nlohmann::json(c.detect.above) : nlohmann::json(nullptr)},
                         {"explains", ex}};
     if (best) e["signature_correlation_with_best"] = cosine_similarity(best->sig, c.sig);
     attr.push_back(e);
@@ -556,7 +570,10 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
      << " usable points (" << n_cal << " calibration, " << n_held << " withheld: " << wdesc << ")";
   if (!unavailable.empty()) md << "; " << unavailable.size() << " not produced by the simulations";
   md << ".\n\n## 1. Where does the gap lie?\n\nBaseline chi^2 = " << g(chi2_all0) << " over " << n_valid
-     << " points (RMS z = " << g(n_valid ? std::sqrt(chi2_all0 / n_valid) : 0) << ").\n\n";
+     << " points (RMS z = " << g(n_valid ? std::sqrt(chi2_all0 / n_valid) : 0) << "). On the " << n_cal
+     << " calibration points chi^2 = " << g(chi2_cal0) << ": noise alone gives this much or more with p = " << g(p_noise)
+     << (p_noise > 0.05 ? " -- **the model agrees with the data within their noise**" : " -- the model and the data disagree beyond their noise")
+     << ".\n\n";
   md << "| observation | real | sim (baseline) | z |\n|---|---|---|---|\n";
   for (size_t q = 0; q < std::min<size_t>(order.size(), 12); ++q) {
     const size_t i = order[q];
@@ -581,6 +598,15 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
        << ", " << g(c.fit.hi) << "] | " << g(c.fit.chi2) << " | " << g(c.bic_v) << " | " << g(w[k + 1]) << " |\n";
   }
   md << "| none (baseline) | | | " << g(chi2_cal0) << " | " << g(bics[0]) << " | " << g(w[0]) << " |\n\n";
+  // What the data could have seen: an effect weaker than its limit leaves no trace in them.
+  md << "Detection limits of these data (80 % power of the BIC test against the baseline: signal sum d^2/sigma^2 >= "
+     << g(detect_s2) << " over the calibration points; \"-\" = not reached within the simulated range):\n\n"
+        "| effect | baseline | detectable below | detectable above |\n|---|---|---|---|\n";
+  auto lim = [&](double v) { return std::isfinite(v) ? g(v) : std::string("-"); };
+  for (size_t k : rank)
+    md << "| " << cands[k].e->name << " | " << g(cands[k].b) << " | " << lim(cands[k].detect.below) << " | "
+       << lim(cands[k].detect.above) << " |\n";
+  md << "\n";
   md << "Best: **" << d.best_effect << "**";
   if (best) md << " at strength " << g(best->fit.strength) << " (" << best->e->strength_doc << ")";
   if (!conf.empty()) {
@@ -603,6 +629,10 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
     md << (tried.empty() ? "No candidate lowers the BIC below the baseline: the gap is not explained by the candidates tried.\n"
                          : "No candidate's fit held when re-simulated at its fitted strength (see `confirmation` in "
                            "gap_report.json): the gap is not explained by the candidates tried.\n");
+    if (p_noise > 0.05)
+      md << "\nThe data agree with the model within their noise (p = " << g(p_noise)
+         << "): there is no gap to explain. An effect weaker than its detection limit above cannot be seen in these "
+            "data; more repeats or more conditions lower the limits.\n";
   }
   d.markdown = md.str();
   d.files.add("gap_report.json", rep.dump(2) + "\n");

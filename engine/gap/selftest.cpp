@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <sstream>
 
@@ -48,13 +49,16 @@ SelftestResult selftest(const scene::Scene& base, const SelftestOptions& opt, Si
   std::mt19937_64 rng(opt.seed);
   nlohmann::json trials = nlohmann::json::array();
   nlohmann::json confusion = nlohmann::json::object();
-  int named = 0;
+  int named = 0, n_detectable = 0, named_detectable = 0;
   std::vector<double> shrinks, rel_errors;
   std::ostringstream md;
   // "baseline chi2": the calibration misfit of the model without the hidden effect over its n
   // points; near n, the effect hid inside the noise and "none" is what the data support
-  md << "| trial | hidden | strength | baseline chi2 / n | named | fitted | interval | confounded | withheld shrink |\n"
-        "|---|---|---|---|---|---|---|---|---|\n";
+  // "detectable": the hidden strength is beyond the detection limit that the diagnosis reports for
+  // that effect in these data (diagnose.cpp, stats.h detection_limits); when it is not, no
+  // diagnosis of these data could name it
+  md << "| trial | hidden | strength | baseline chi2 / n | detectable | named | fitted | interval | confounded | withheld shrink |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n";
   for (int t = 0; t < opt.trials; ++t) {
     const Effect* e = hidden[static_cast<size_t>(powder::uniform01(rng) * hidden.size()) % hidden.size()];
     const double b = e->baseline ? e->baseline(base) : e->off;
@@ -114,13 +118,25 @@ SelftestResult selftest(const scene::Scene& base, const SelftestOptions& opt, Si
     for (const auto& a : dg.report["attribution"])
       if (a.value("effect", "") == "none") tr["baseline_chi2_calibration"] = a["chi2"];
     tr["n_calibration"] = dg.report["n_calibration"];
+    std::optional<bool> detectable;
+    for (const auto& a : dg.report["attribution"])
+      if (a.value("effect", "") == e->name) {
+        const bool up = s > b;
+        const auto& lim = a[up ? "detectable_above" : "detectable_below"];
+        detectable = lim.is_number() && (up ? s >= lim.get<double>() : s <= lim.get<double>());
+      }
+    tr["detectable"] = detectable ? nlohmann::json(*detectable) : nlohmann::json(nullptr);
+    if (detectable && *detectable) {
+      ++n_detectable;
+      named_detectable += ok;
+    }
     tr["calibration_shrink"] = sh.contains("calibration") ? sh["calibration"]["fraction"] : nlohmann::json(nullptr);
     trials.push_back(tr);
     char line[512];
     const double b_chi2 = tr.value("baseline_chi2_calibration", std::nan(""));
     const int n_cal = tr.value("n_calibration", 0);
-    std::snprintf(line, sizeof line, "| %d | %s | %.4g | %.1f / %d | %s%s | %.4g | %s | %s | %s |\n", t + 1, e->name.c_str(),
-                  s, b_chi2, n_cal, dg.best_effect.c_str(), ok ? " (yes)" : " (no)", dg.best_strength,
+    std::snprintf(line, sizeof line, "| %d | %s | %.4g | %.1f / %d | %s | %s%s | %.4g | %s | %s | %s |\n", t + 1, e->name.c_str(),
+                  s, b_chi2, n_cal, detectable ? (*detectable ? "yes" : "no") : "-", dg.best_effect.c_str(), ok ? " (yes)" : " (no)", dg.best_strength,
                   dg.report.contains("best_strength_ci") ? dg.report["best_strength_ci"].dump().c_str() : "-",
                   nlohmann::json(dg.confounded_with).dump().c_str(),
                   std::isfinite(shrink) ? (std::to_string(static_cast<int>(std::round(100 * shrink))) + " %").c_str() : "-");
@@ -133,12 +149,15 @@ SelftestResult selftest(const scene::Scene& base, const SelftestOptions& opt, Si
   r.json["confusion"] = confusion;
   r.json["named"] = named;
   r.json["n_trials"] = opt.trials;
+  r.json["n_detectable"] = n_detectable;
+  r.json["named_detectable"] = named_detectable;
   r.json["median_withheld_shrink"] = shrinks.empty() ? nlohmann::json(nullptr) : nlohmann::json(median(shrinks));
   r.json["median_abs_strength_error"] = rel_errors.empty() ? nlohmann::json(nullptr) : nlohmann::json(median(rel_errors));
   r.json["simulations_run"] = sim.runs_done();
   r.json["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   std::ostringstream head;
-  head << "# gap selftest\n\nNamed " << named << " of " << opt.trials << "; median withheld shrink "
+  head << "# gap selftest\n\nNamed " << named << " of " << opt.trials << " (" << named_detectable << " of the "
+       << n_detectable << " whose hidden effect was beyond the detection limit of its data); median withheld shrink "
        << (shrinks.empty() ? std::string("-") : std::to_string(median(shrinks))) << "; " << sim.runs_done()
        << " simulations run.\n\n";
   r.markdown = head.str() + md.str();

@@ -118,6 +118,68 @@ Fit fit_strength(const Response& r, const std::vector<double>& real, const std::
 
 double bic(double chi2, int k, int n) { return chi2 + k * std::log(std::max(n, 1)); }
 
+double chi2_p_value(double chi2, int k) {
+  if (k <= 0 || !(chi2 > 0)) return 1.0;
+  const double a = 2.0 / (9.0 * k);
+  const double z = (std::cbrt(chi2 / k) - (1.0 - a)) / std::sqrt(a);
+  return 0.5 * std::erfc(z / std::sqrt(2.0));
+}
+
+double detectable_signal2(int n, double power) {
+  // the normal quantile of `power` by bisection of Phi(x) = 0.5 erfc(-x / sqrt 2)
+  double lo = -10, hi = 10;
+  for (int it = 0; it < 200; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (0.5 * std::erfc(-mid / std::sqrt(2.0)) < power ? lo : hi) = mid;
+  }
+  const double zp = 0.5 * (lo + hi), ln_n = std::log(std::max(n, 1));
+  const double root = (2 * zp + std::sqrt(std::max(0.0, 4 * zp * zp + 4 * ln_n))) / 2;
+  return root > 0 ? root * root : 0.0;
+}
+
+double expected_signal2(const Response& r, double s, const std::vector<double>& m0, const std::vector<double>& e0,
+                        const std::vector<double>& sigma_real, const std::vector<bool>& use) {
+  std::vector<double> m, e;
+  r.at(s, m, e);
+  double sum = 0;
+  for (size_t i = 0; i < m.size() && i < use.size(); ++i) {
+    if (!use[i]) continue;
+    const double v = sigma_real[i] * sigma_real[i] + e0[i] * e0[i];
+    if (!(v > 0) || !std::isfinite(m[i]) || !std::isfinite(m0[i])) continue;
+    const double d = m[i] - m0[i];
+    sum += (d * d - e[i] * e[i] - e0[i] * e0[i]) / v;
+  }
+  return std::max(0.0, sum);
+}
+
+DetectionLimits detection_limits(const Response& r, double baseline, const std::vector<double>& m0,
+                                 const std::vector<double>& e0, const std::vector<double>& sigma_real,
+                                 const std::vector<bool>& use, double signal2, int n_scan) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  DetectionLimits d{nan, nan};
+  if (r.strengths.empty()) return d;
+  auto u = [&](double v) { return r.log_scale ? std::log(std::max(v, 1e-300)) : v; };
+  auto inv = [&](double v) { return r.log_scale ? std::exp(v) : v; };
+  // from the baseline outwards to one end: the first strength whose signal reaches signal2
+  auto scan = [&](double end) {
+    std::vector<double> pts;
+    if (r.discrete) {
+      for (double s : r.strengths)
+        if ((end > baseline && s > baseline) || (end < baseline && s < baseline)) pts.push_back(s);
+      if (end < baseline) std::reverse(pts.begin(), pts.end());
+    } else {
+      const int n = std::max(n_scan / 2, 2);
+      for (int k = 1; k <= n; ++k) pts.push_back(inv(u(baseline) + (u(end) - u(baseline)) * k / n));
+    }
+    for (double s : pts)
+      if (expected_signal2(r, s, m0, e0, sigma_real, use) >= signal2) return s;
+    return nan;
+  };
+  if (r.strengths.back() > baseline) d.above = scan(r.strengths.back());
+  if (r.strengths.front() < baseline) d.below = scan(r.strengths.front());
+  return d;
+}
+
 std::vector<double> bic_weights(const std::vector<double>& b) {
   std::vector<double> w(b.size(), 0.0);
   if (b.empty()) return w;

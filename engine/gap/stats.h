@@ -45,6 +45,34 @@ Fit fit_strength(const Response& r, const std::vector<double>& real, const std::
 
 // BIC = chi^2 + k ln n.
 double bic(double chi2, int k_params, int n_points);
+
+// P(chi^2 with k degrees of freedom >= chi2): how often noise alone gives a misfit this large
+// (Wilson-Hilferty's cube-root normal approximation: within 0.003 of the exact tail for k >= 10,
+// 0.01 for k >= 3). 1 for chi2 <= 0 or k <= 0.
+double chi2_p_value(double chi2, int k);
+
+// Detection limits. Data made with an effect at strength s differ from the baseline model by
+// d_i = m_i(s) - m0_i; in units of sigma_i = sqrt(sigma_real_i^2 + e0_i^2) the signal is
+// S = sum d_i^2. Blaming the effect needs its BIC to beat the baseline's: a chi^2 drop of
+// S + 2 sum d_i eps_i > ln n (eps: unit noise), whose spread is 2 sqrt(S). With power P (z_P
+// its normal quantile) that holds when sqrt(S) >= (2 z_P + sqrt(4 z_P^2 + 4 ln n)) / 2, i.e.
+// S >= detectable_signal2(n, P). Below it no diagnosis of these data can name the effect;
+// above it, it can (the ranking among effects and the confirmation still decide whether it is).
+double detectable_signal2(int n_points, double power = 0.8);
+
+// S at strength s from a simulated response, its simulation noise taken out: the sum over `use`
+// of ((m(s) - m0)^2 - e(s)^2 - e0^2) / sigma^2, not below 0.
+double expected_signal2(const Response& r, double s, const std::vector<double>& m0, const std::vector<double>& e0,
+                        const std::vector<double>& sigma_real, const std::vector<bool>& use);
+
+// The strengths nearest to the baseline, below and above it, whose signal reaches signal2
+// (scanned over the simulated range; NaN where it is not reached within it).
+struct DetectionLimits {
+  double below = 0, above = 0;
+};
+DetectionLimits detection_limits(const Response& r, double baseline, const std::vector<double>& m0,
+                                 const std::vector<double>& e0, const std::vector<double>& sigma_real,
+                                 const std::vector<bool>& use, double signal2, int n_scan = 241);
 // exp(-(BIC_j - min BIC)/2), normalised to sum 1.
 std::vector<double> bic_weights(const std::vector<double>& bics);
 // Pearson correlation of two vectors (0 when either is constant).

@@ -109,6 +109,37 @@ TEST(Diagnose, NoHiddenEffectMeansNoneBeatsTheBaseline) {
   o.effects = two();
   const gap::Diagnosis d = gap::diagnose(real, s, o, sim);
   EXPECT_EQ(d.best_effect, "none");
+  // the data agree with the model within their noise, and the report says so
+  EXPECT_GT(d.report["noise"]["p_value"].get<double>(), 0.05);
+  EXPECT_TRUE(d.report["noise"]["within_noise"].get<bool>());
+  EXPECT_NE(d.markdown.find("the model agrees with the data within their noise"), std::string::npos);
+  EXPECT_NE(d.markdown.find("there is no gap to explain"), std::string::npos);
+}
+
+// The detection limits: the mock's cohesion response is strong, so the limit above the
+// baseline lies inside the range; data made beyond it are named, data made well inside it are
+// not, and the report's limit is where the signal reaches the threshold.
+TEST(Diagnose, DetectionLimitsSeparateVisibleFromInvisibleStrengths) {
+  Mock sim;
+  const scene::Scene s = base();
+  gap::DiagnoseOptions o;
+  o.effects = gap::parse_effect_list("cohesion");
+  o.grid_points = 3;
+  const auto strong = truth(sim, gap::with_effect(s, *gap::find_effect("cohesion"), 4.0), {1.5, 2.5});
+  const gap::Diagnosis d = gap::diagnose(strong, s, o, sim);
+  EXPECT_EQ(d.best_effect, "cohesion");
+  EXPECT_FALSE(d.report["noise"]["within_noise"].get<bool>());
+  const auto& a = d.report["attribution"][0];
+  ASSERT_EQ(a["effect"], "cohesion");
+  ASSERT_TRUE(a["detectable_above"].is_number());
+  const double limit = a["detectable_above"];
+  EXPECT_GT(limit, 1.0);
+  EXPECT_LT(limit, 4.0);
+  EXPECT_NE(d.markdown.find("Detection limits of these data"), std::string::npos);
+  // a strength a tenth of the way (in log) to the limit is invisible: "none"
+  const double faint = std::exp(0.1 * std::log(limit));
+  const auto weak = truth(sim, gap::with_effect(s, *gap::find_effect("cohesion"), faint), {1.5, 2.5});
+  EXPECT_EQ(gap::diagnose(weak, s, o, sim).best_effect, "none");
 }
 
 TEST(Diagnose, IdenticalSignaturesAreReportedAsConfounded) {
@@ -184,8 +215,13 @@ TEST(Selftest, BlindTrialsWithAnAnalyticSimulatorNameTheHiddenEffectAndReuseTheR
     // how visible the hidden effect was: the baseline's calibration misfit over its points
     EXPECT_GT(t.value("baseline_chi2_calibration", -1.0), 0.0);
     EXPECT_GT(t.value("n_calibration", 0), 0);
+    EXPECT_TRUE(t.contains("detectable"));
   }
   EXPECT_NE(r.markdown.find("| baseline chi2 / n |"), std::string::npos);
+  EXPECT_NE(r.markdown.find("| detectable |"), std::string::npos);
+  EXPECT_GE(r.json["n_detectable"].get<int>(), 3);  // the mock's effects are strong: most trials are visible
+  EXPECT_LE(r.json["named_detectable"].get<int>(), r.json["n_detectable"].get<int>());
+  EXPECT_LE(r.json["named_detectable"].get<int>(), r.json["named"].get<int>());
 }
 
 // An engine whose cohesion response holds only at the simulated grid strengths: a fit between
