@@ -9,6 +9,7 @@ std::vector<std::string> OutputSet::write(const std::string& dir) const {
   std::vector<std::string> paths;
   for (const auto& f : files) {
     const std::string p = dir + "/" + f.name;
+    if (const size_t slash = f.name.rfind('/'); slash != std::string::npos) make_dirs(dir + "/" + f.name.substr(0, slash));
     write_file_atomic(p, f.bytes);
     paths.push_back(p);
   }

@@ -326,6 +326,20 @@ if [ "${CLI_SKIP_RUNS:-0}" != 1 ]; then
   else
     bad "gap observe + diagnose of a measured run" "$(tail -3 gobs.log gdiag.log greal.log 2>/dev/null | tr '\n' '|')"
   fi
+
+  # validate: a report from the run, then the same report from its archive alone (the run folder
+  # moved away), and the archive plus the run counted once.
+  FIND="$SRC/tests/fixtures/paper-findings.json"
+  if "$EXE" analyze greal >val.log 2>&1 && "$EXE" validate greal --findings "$FIND" --out val1 >>val.log 2>&1 &&
+     ls val1/validation/runs/*/archive.json >/dev/null 2>&1 && mv greal greal-away &&
+     "$EXE" validate val1/validation/runs --findings "$FIND" --out val2 >>val.log 2>&1 &&
+     cmp -s val1/validation/findings.csv val2/validation/findings.csv && cmp -s val1/validation/values.csv val2/validation/values.csv &&
+     mv greal-away greal && "$EXE" validate val1/validation/runs greal --findings "$FIND" --out val3 >val3.log 2>&1 &&
+     grep -q "is the same run as" val3.log && [ "$(wc -l <val3/validation/deposit.csv)" = 2 ]; then
+    ok "validate: the report regenerates from its archive alone; archive + run count once"
+  else
+    bad "validate: the report regenerates from its archive alone" "$(tail -3 val.log val3.log 2>/dev/null | tr '\n' '|')"
+  fi
 fi
 
 echo "cli battery: $PASS passed, $FAIL failed"
