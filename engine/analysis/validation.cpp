@@ -1185,8 +1185,9 @@ std::string validation_markdown(const ValidationResult& r, const std::set<std::s
         fmt(kTol.sharp_ratio) + " times it) and at least " + std::to_string(kTol.trend_min_gaps) +
         " gaps were run; partial when the largest gap's mean is below the smallest's but one of those fails; fail otherwise.\n"
         "- Figures: the cross-gap ones (`*_by_gap.png`) draw the lowest seed of each gap; the per-gap ones "
-        "(`*_gap<δ/D>.png`) are copied from that run's analysis; Fig. 12 shows every run with the line fitted to the "
-        "per-gap means.\n"
+        "(patch map, Fig. 16 and 17, segregation) are that run's own, kept in its archive folder `runs/<gap-seed-hash>/` "
+        "with the summaries this report is made from (`spreadlab validate <figure folder>/runs` regenerates it); Fig. 12 "
+        "shows every run with the line fitted to the per-gap means.\n"
         "- The tolerance of every check is written beside it. The paper gives one run per gap, so its own scatter is "
         "unknown; the tolerances are what a difference of about one bin, or 10-30 %, allows.\n\n";
   conditions_md(r, md);

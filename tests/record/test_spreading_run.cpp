@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <sstream>
 
@@ -155,6 +156,22 @@ TEST(SpreadingRun, StoppedAndResumedRunEndsBitIdentical) {
   other.set("blade.speed=0.1");
   run(s, "other", 1000);
   EXPECT_THROW(run(other, "other", -1, true), InputError);
+  // a checkpoint of an older format is refused with a message that says so
+  const fs::path ck = tmp_dir("other") / "checkpoint.bin";
+  ASSERT_TRUE(fs::exists(ck));
+  std::string bytes;
+  {
+    std::ifstream in(ck, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  bytes[7] = '1';
+  std::ofstream(ck, std::ios::binary | std::ios::trunc) << bytes;
+  try {
+    run(s, "other", -1, true);
+    ADD_FAILURE() << "an old checkpoint was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("another spreadlab version"), std::string::npos) << e.what();
+  }
 }
 
 // A pour stopped twice (in the soft pre-settle, then in the relaxation at full stiffness) and
