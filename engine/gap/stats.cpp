@@ -133,7 +133,7 @@ double detectable_signal2(int n, double power) {
     (0.5 * std::erfc(-mid / std::sqrt(2.0)) < power ? lo : hi) = mid;
   }
   const double zp = 0.5 * (lo + hi), ln_n = std::log(std::max(n, 1));
-  const double root = (2 * zp + std::sqrt(std::max(0.0, 4 * zp * zp + 4 * ln_n))) / 2;
+  const double root = zp + std::sqrt(zp * zp + ln_n);  // the positive root of S - 2 zp sqrt(S) - ln n = 0 in sqrt(S)
   return root > 0 ? root * root : 0.0;
 }
 
@@ -156,7 +156,7 @@ DetectionLimits detection_limits(const Response& r, double baseline, const std::
                                  const std::vector<double>& e0, const std::vector<double>& sigma_real,
                                  const std::vector<bool>& use, double signal2, int n_scan) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  DetectionLimits d{nan, nan};
+  DetectionLimits d;  // NaN: not reached
   if (r.strengths.empty()) return d;
   auto u = [&](double v) { return r.log_scale ? std::log(std::max(v, 1e-300)) : v; };
   auto inv = [&](double v) { return r.log_scale ? std::exp(v) : v; };

@@ -2,6 +2,7 @@
 // z-scores, chi^2, an effect's response interpolated between simulated strengths, the strength
 // fit (minimum chi^2, interval from delta chi^2 = 1), BIC weights and signature correlation.
 #pragma once
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -68,7 +69,7 @@ double expected_signal2(const Response& r, double s, const std::vector<double>& 
 // The strengths nearest to the baseline, below and above it, whose signal reaches signal2
 // (scanned over the simulated range; NaN where it is not reached within it).
 struct DetectionLimits {
-  double below = 0, above = 0;
+  double below = std::numeric_limits<double>::quiet_NaN(), above = std::numeric_limits<double>::quiet_NaN();
 };
 DetectionLimits detection_limits(const Response& r, double baseline, const std::vector<double>& m0,
                                  const std::vector<double>& e0, const std::vector<double>& sigma_real,
