@@ -22,7 +22,7 @@ namespace {
 
 // CPU seconds of the whole process (window, llvmpipe and engine threads): a frame cost that,
 // unlike the wall time, does not depend much on what else the machine runs.
-double process_cpu_s() {
+[[maybe_unused]] double process_cpu_s() {  // unused when the renderer is not built
   rusage u{};
   ::getrusage(RUSAGE_SELF, &u);
   return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);

@@ -5,7 +5,7 @@
 # fuzz: libFuzzer targets (clang only), built when SPREADLAB_FUZZ is ON.
 include(GoogleTest)
 option(SPREADLAB_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
-foreach(sub util analysis contact core scene record gap render render_engine app cli cluster lammps fuzz)
+foreach(sub util analysis contact body core scene record gap render render_engine app cli cluster lammps fuzz)
   if(sub STREQUAL "render" AND NOT TARGET spreadlab_render)
     continue()  # SPREADLAB_RENDER=OFF: no renderer to test
   endif()

@@ -7,6 +7,7 @@
 #include "engine/analysis/csv.h"
 #include "engine/analysis/figures.h"
 #include "engine/analysis/flow_csv.h"
+#include "engine/analysis/heap_angle.h"
 #include "engine/analysis/jams.h"
 #include "engine/analysis/layer_csv.h"
 #include "engine/analysis/patch_map.h"
@@ -207,6 +208,21 @@ OutputSet analyse_run(const std::string& dir) {
   } else {
     skip("wake.csv", "A7");
     skipped.push_back("A7_bursts");
+  }
+
+  // A10.
+  if (exists(dir + "/heap_angle.csv")) {  // runs of older versions have none
+    HeapAngleSeries h = read_heap_angle_csv(dir + "/heap_angle.csv");
+    if (info.has_window) h = restrict_heap_angle(h, info.t_start, info.t_end);
+    const HeapAngleResult hr = analyse_heap_angle(h);
+    if (hr.samples > 0) {
+      s["A10_heap_angle"] = heap_angle_json(hr);
+    } else {
+      out.warnings.push_back("warning: A10 skipped: no heap slope in the analysed window of " + dir + "/heap_angle.csv");
+      skipped.push_back("A10_heap_angle");
+    }
+  } else {
+    skipped.push_back("A10_heap_angle");
   }
 
   s["skipped"] = skipped;

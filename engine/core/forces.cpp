@@ -190,6 +190,10 @@ void reduce_clump(const Model& m, State& s, size_t c) {
     F += s.sphere_force[i];
     T += cross(s.sphere_offset[i], s.sphere_force[i]) + s.sphere_torque[i];
   }
+  if (!m.body_forces.empty()) {
+    const body::Body b{m.types[static_cast<size_t>(s.clump_type[c])].d_v, s.vel[c], s.omega[c]};
+    for (const auto& f : m.body_forces) f.fn(m.air, b, F, T);
+  }
   s.force[c] = F;
   s.torque[c] = T;
 }

@@ -86,7 +86,11 @@ void Model::finalize() {
     t.inv_mass = 1.0 / t.mass;
     t.inv_inertia = {1.0 / t.inertia.x, 1.0 / t.inertia.y, 1.0 / t.inertia.z};
     t.isotropic = t.inertia.x == t.inertia.y && t.inertia.y == t.inertia.z;
+    t.d_v = t.shape.d_v();
   }
+  if (!body_forces.empty() && !(air.viscosity >= 0 && air.density >= 0 && std::isfinite(air.viscosity) &&
+                                std::isfinite(air.density)))
+    throw InputError("air: viscosity and density must be finite and >= 0");
   // the largest separation at which any law part still acts (JKR bond, liquid bridge)
   interaction_range = 0;
   const double rmax = max_sphere_radius();

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/body/body_force.h"
 #include "engine/contact/law.h"
 #include "engine/core/clump_template.h"
 #include "engine/core/vec3.h"
@@ -33,6 +34,7 @@ struct ClumpType {
   double inv_mass = 0;       // 1/kg
   Vec3 inv_inertia;          // 1/(kg m^2), per principal axis
   bool isotropic = false;    // the three moments equal (spheres): omega = L / I
+  double d_v = 0;            // m, volume-equivalent diameter (body forces)
 };
 
 struct Plane {               // infinite plane; particles live on the side `normal` points to
@@ -80,6 +82,9 @@ struct Model {
   BladeShape blade;
   Stepping stepping;
   contact::Law law;
+  // Forces of a field on whole clumps (body_forces.def), added to gravity; empty = none.
+  std::vector<body::BodyForce> body_forces;
+  body::Air air;                 // the gas they act through (air drag)
   // pair_params[i * n + j] for materials i, j (symmetric), derived by finalize().
   std::vector<contact::PairParams> pair_params;
   double interaction_range = 0;  // m, largest separation at which a bond/bridge still acts

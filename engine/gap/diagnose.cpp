@@ -344,7 +344,7 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
   std::vector<Pending> pending;
   std::vector<scene::Scene> batch;
   for (const Effect* e : opt.effects) {
-    Cand c{e, {}, {}, e->baseline ? e->baseline(base) : e->off, 0, {}};
+    Cand c{e, {}, {}, e->baseline ? e->baseline(base) : e->off, 0, {}, {}};
     c.r.log_scale = e->log_scale;
     c.r.discrete = e->discrete;
     for (double s : e->grid(base, opt.grid_points)) {

@@ -69,6 +69,10 @@ std::vector<Effect> make_table() {
     e.baseline = [](const Scene&) { return 1.0; };
     t.push_back(e);
   }
+  // 8.6 air drag (engine/body/air_drag.cpp): the viscosity multiplier of still air
+  t.push_back(key_effect("air_drag", "air.viscosity_multiplier",
+                         "multiplier of still air's viscosity (-): 1 = air at 20 C, up to 2 for air the blade sets moving",
+                         0.0, 0.0, 2.0));
   // 8.7 capillary bridges (Willett et al. 2000, engine/contact/capillary.cpp). Not a default
   // candidate: the bridge force at contact, 2 pi R* sigma (3.4e-6 N for water), is ~3000 x a
   // 30 um particle's weight whatever the volume, and blows up the fast tier's time step (the

@@ -37,6 +37,7 @@ const std::vector<ObservableInfo>& observables() {
       {"ux_before_blade", "-", "A1", "heap", true},
       {"ux_under_blade", "-", "A2", "under_blade", true},
       {"layer_mean_dv_um", "um", "A8", "layer", false},
+      {"heap_angle_deg", "deg", "A10", "heap", false},
   };
   return v;
 }
@@ -225,6 +226,7 @@ RunObservables extract_observables(const nlohmann::json& rs, const nlohmann::jso
   }
   if (std::isfinite(mass_flow) && mass_flow >= 0) r.scalar["mass_flow_rate"] = mass_flow;
   if (num(a, {"A8_segregation", "layer", "mean_d_v_m"}, v)) r.scalar["layer_mean_dv_um"] = v * 1e6;
+  if (num(a, {"A10_heap_angle", "mean_deg"}, v)) r.scalar["heap_angle_deg"] = v;
   const std::pair<const char*, const char*> profs[] = {{"ux_before_blade", "A1_before_blade"},
                                                        {"ux_under_blade", "A2_under_blade"}};
   for (const auto& [obs, key] : profs)
@@ -280,6 +282,7 @@ double abs_floor(const std::string& obs) {
   if (obs == "mean_patch_length_over_D" || obs == "mean_jam_duration_over_t0") return 0.02;
   if (obs == "mass_flow_rate") return 1e-10;                    // kg/s
   if (obs == "layer_mean_dv_um") return 0.1;
+  if (obs == "heap_angle_deg") return 0.5;                       // degrees
   return 0.01;  // ux/U
 }
 }  // namespace

@@ -6,6 +6,7 @@
 //   WakeRecorder    - p_x(t) = sum(m u_x) / (m0 U) in the wake region behind the blade (A7).
 //   ProfileRecorder - u_x/U in the "before blade" (A1) and "under blade" (A2) bins while the
 //                     blade front is inside the analysed window.
+//   HeapRecorder    - the dynamic angle of the heap's free surface before the blade (A10).
 // Each can save and load its accumulators (checkpoints) as bytes.
 #pragma once
 #include <string>
@@ -64,6 +65,29 @@ class ProfileRecorder {
   double under_sum[kUnder] = {}, under_n[kUnder] = {};
   int64_t samples = 0;
   double t_first = -1, t_last = -1;  // s, the sampled part of the run (the analysed window)
+};
+
+// The heap's surface before the blade, at each wake sample: the clumps ahead of the front face
+// binned by distance from it (bins of D/2), the surface of a bin the highest clump top in it
+// (centre z + d_v / 2), the crest the highest bin; the angle is that of the least-squares line
+// through the bins beyond the crest whose surface lies between 20 % and 80 % of the crest
+// height, up to the first empty bin (the toe), as angle-of-repose measurements fit the straight
+// middle of the slope and leave out the rounded crest and toe. No angle (NaN) when fewer than
+// kMinBins bins (2 D of slope) qualify: a line through 3 bins of a mound a few D wide is noise.
+class HeapRecorder {
+ public:
+  void sample(const Model& m, const State& s, const scene::CaseParams& c);
+  std::string csv() const;  // header t,angle_deg,crest_over_D,toe_over_D,bins; samples with a slope
+  void save(std::string& out) const;
+  void load(const std::string& in, size_t& pos, const std::string& origin);
+
+  static constexpr int kBins = 400;     // of D/2: 200 D ahead of the blade at most
+  static constexpr int kMinBins = 4;
+  std::vector<double> t;                // s, the sample time
+  std::vector<double> angle_deg;        // degrees, the fitted slope (NaN: no slope to fit)
+  std::vector<double> crest_over_D;     // 1, the crest height over D
+  std::vector<double> toe_over_D;       // 1, the distance of the toe from the front face over D
+  std::vector<double> bins;             // 1, how many bins the fit used
 };
 
 // layer.csv-format rows (x,y,z,volume,id,class,d_v) of the clumps selected by `keep(c)`.

@@ -18,7 +18,8 @@
 namespace spreadlab::record {
 
 namespace {
-const char kCkptMagic[8] = {'S', 'P', 'L', 'C', 'K', 'P', 'T', '2'};  // 2: the wake recorder keeps its backward part
+// 2: the wake recorder keeps its backward part; 3: the heap recorder
+const char kCkptMagic[8] = {'S', 'P', 'L', 'C', 'K', 'P', 'T', '3'};
 
 std::string join(const std::string& dir, const std::string& name) {
   return (std::filesystem::path(dir) / name).string();
@@ -139,6 +140,7 @@ void SpreadingSession::sample() {
   const long w = static_cast<long>(std::floor((st.time - flow_.t_begin) / c_.flow_window));
   if (w != last_wake_window_) {
     wake_.sample(m, st, c_, wake_length_, wake_height_over_gap_ * st.blade.z_edge);
+    heap_.sample(m, st, c_);
     last_wake_window_ = w;
   }
 }
@@ -175,6 +177,7 @@ void SpreadingSession::checkpoint(double wall, int64_t steps) {
   put_bytes(out, bed.data(), bed.size());
   flow_.save(out);
   wake_.save(out);
+  heap_.save(out);
   profiles_.save(out);
   write_state(world_->state(), out);
   put_pod(out, fnv64(out.data(), out.size()));
@@ -219,6 +222,7 @@ void SpreadingSession::resume(const std::string& path) {
   pos += n;
   flow_.load(in, pos, path);
   wake_.load(in, pos, path);
+  heap_.load(in, pos, path);
   profiles_.load(in, pos, path);
   read_state(in, pos, world_->state(), path);
   if (world_->state().n_clumps() != world_->model().types.size())
@@ -238,6 +242,7 @@ nlohmann::json SpreadingSession::finish(double wall_session, int64_t steps_sessi
     write_file_atomic(join(out_dir_, "flow.csv"), flow_.csv(st.time));
     write_file_atomic(join(out_dir_, "wake.csv"), wake_.csv());
     write_file_atomic(join(out_dir_, "wake_detail.csv"), wake_.detail_csv());
+    write_file_atomic(join(out_dir_, "heap_angle.csv"), heap_.csv());
     write_file_atomic(join(out_dir_, "profile_before.csv"), profiles_.before_csv(c_));
     write_file_atomic(join(out_dir_, "profile_under.csv"), profiles_.under_csv(c_));
   }

@@ -82,6 +82,7 @@ class SpreadingSession {
   std::string scene_hash_;
   FlowRecorder flow_;
   WakeRecorder wake_;
+  HeapRecorder heap_;
   ProfileRecorder profiles_;
   Phase phase_ = Phase::Lift;
   int64_t next_snapshot_ = 0;

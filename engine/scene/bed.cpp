@@ -15,9 +15,13 @@
 namespace spreadlab::scene {
 
 std::string bed_cache_key(const Scene& s) {
-  return s.hash_of({"powder.", "material.", "walls.", "contact.", "domain.", "base.", "bed.heap",
-                    "bed.insert", "bed.settle", "run.seed", "run.dt_factor", "blade.start",
-                    "blade.thickness", "blade.height"});
+  std::vector<std::string> keys = {"powder.", "material.", "walls.", "contact.", "domain.", "base.", "bed.heap",
+                                   "bed.insert", "bed.settle", "run.seed", "run.dt_factor", "blade.start",
+                                   "blade.thickness", "blade.height"};
+  // the heap is poured through the air when there is air drag; without it the air keys do not
+  // matter (and the keys of beds made before the air existed stay valid)
+  if (s.num("air.viscosity_multiplier") > 0) keys.push_back("air.");
+  return s.hash_of(keys);
 }
 
 std::string bed_cache_dir(const Scene& s) {

@@ -63,6 +63,11 @@ const std::vector<KeySpec>& schema() {
         "rolling model, active when material.rolling_friction > 0"),
       D("contact.liquid_volume", 0.0, 0, 1e-12,
         "m^3 of liquid per contact: capillary bridges (sim-to-real effect; 0 = off)"),
+      // --- air (body force on every clump; engine/body/air_drag.cpp)
+      D("air.viscosity_multiplier", 0.0, 0, 100,
+        "multiplies air.viscosity: drag of still air on every clump (sim-to-real effect; 0 = off, the paper's vacuum; 1 = air)"),
+      D("air.viscosity", 1.8e-5, 0, 1, "Pa s, dynamic viscosity of the air (20 C)"),
+      D("air.density", 1.2, 0, 1e3, "kg/m^3, air density (the Reynolds number of the drag correction)"),
       // --- geometry
       D("domain.length_over_D", 400, 10, 1e5, "domain length along x, in D"),
       D("domain.width_over_D", 10, 2, 1e4, "domain width along y (periodic), in D"),

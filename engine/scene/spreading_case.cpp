@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <numbers>
 
+#include "engine/body/body_force.h"
 #include "engine/contact/registry.h"
 #include "engine/scene/powder.h"
 #include "engine/util/errors.h"
@@ -57,6 +58,11 @@ Model build_model(const Scene& s, const Powder& powder) {
   if (s.num("contact.liquid_volume") > 0) names.extras.push_back("capillary");
   m.law = contact::make_law(names);
   m.liquid_volume = s.num("contact.liquid_volume");
+  if (s.num("air.viscosity_multiplier") > 0) {
+    m.body_forces.push_back(body::make_body_force("air_drag"));
+    m.air.viscosity = s.num("air.viscosity_multiplier") * s.num("air.viscosity");
+    m.air.density = s.num("air.density");
+  }
 
   std::vector<ClumpTemplate> units;
   for (size_t i = 0; i < powder.unit_shapes.size(); ++i)

@@ -9,7 +9,10 @@
 // - base_friction: a sphere sliding on the base material decelerates by mu_base g;
 // - fines: the sampled number fraction of fines;
 // - stiffness: the Hertz contact time scales as E^(-2/5) (and matches Hertz's 2.87 formula);
-// - sphericity: "spheres" gives one volume-equivalent sphere per clump.
+// - sphericity: "spheres" gives one volume-equivalent sphere per clump;
+// - air_drag: the viscosity multiplier switches on the drag body force with mu = multiplier x
+//   air.viscosity; a clump of the case falls at its Stokes-Schiller-Naumann terminal velocity
+//   (the kernel's own tests are tests/body/); the bed is poured through that air.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -20,6 +23,7 @@
 #include "engine/contact/registry.h"
 #include "engine/core/world.h"
 #include "engine/gap/effects.h"
+#include "engine/scene/bed.h"
 #include "engine/scene/spreading_case.h"
 #include "engine/util/errors.h"
 
@@ -235,6 +239,44 @@ TEST(EffectBaseFriction, SphereSlidingOnTheBaseMaterialDeceleratesByMuBaseG) {
     const double a = (va - vb) / ((n2 - n1) * dt);
     EXPECT_NEAR(a, mu * 9.81, 0.05 * mu * 9.81) << "mu_base " << mu;
   }
+}
+
+TEST(EffectAirDrag, MultiplierSwitchesOnTheDragOfScaledViscosityAndAClumpFallsAtItsTerminalVelocity) {
+  const scene::Scene off = ci();
+  EXPECT_TRUE(case_model(off).body_forces.empty());  // the paper's vacuum
+  const scene::Scene s = gap::with_effect(off, effect("air_drag"), 1.5);
+  const Model cm = case_model(s);
+  ASSERT_EQ(cm.body_forces.size(), 1u);
+  EXPECT_EQ(cm.body_forces[0].name, "air_drag");
+  EXPECT_NEAR(cm.air.viscosity, 1.5 * 1.8e-5, 1e-18);
+  EXPECT_NEAR(cm.air.density, 1.2, 1e-12);
+  // the bed is poured through the air: its cache key changes with the drag on, and only then
+  // with the air's keys (beds made without drag keep their key)
+  EXPECT_NE(scene::bed_cache_key(off), scene::bed_cache_key(s));
+  scene::Scene off2 = off;
+  off2.set("air.density=2.0");
+  EXPECT_EQ(scene::bed_cache_key(off), scene::bed_cache_key(off2));
+  // the case's first clump in free fall (no walls): m g = 3 pi mu d_v v (1 + 0.15 Re^0.687)
+  Model m = cm;
+  m.types.resize(1);
+  m.planes.clear();
+  m.base.enabled = false;
+  m.blade.enabled = false;
+  m.domain.periodic_y = false;
+  for (auto& mat : m.materials) mat.E = 1e2;  // no contact: soft, so that dt ~ tau / 200 passes the Rayleigh check
+  m.finalize();
+  const double d = m.types[0].d_v, mass = m.types[0].mass, mu = m.air.viscosity;
+  double lo = 0, hi = 10;
+  for (int i = 0; i < 200; ++i) {
+    const double v = 0.5 * (lo + hi), re = 1.2 * v * d / mu;
+    (3 * std::numbers::pi * mu * d * v * (1 + 0.15 * std::pow(re, 0.687)) > mass * 9.81 ? hi : lo) = v;
+  }
+  const double vt = 0.5 * (lo + hi), tau = vt / 9.81;
+  m.stepping.dt = tau / 200;
+  World w(m);
+  w.add_clump(0, {0, 0, 0});
+  w.run(std::lround(10 * tau / m.stepping.dt));
+  EXPECT_NEAR(-w.state().vel[0].z, vt, 2e-3 * vt) << "d_v " << d;
 }
 
 TEST(EffectFines, SampledNumberFractionOfFinesMatchesTheStrength) {
