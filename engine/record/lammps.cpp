@@ -80,6 +80,8 @@ nlohmann::json export_lammps_deck(const scene::Scene& s, const std::string& dir,
     throw InputError(s.source() + ": key 'contact.normal': '" + normal + "' has no LAMMPS equivalent here (jkr, hertz)");
   if (s.num("contact.liquid_volume") > 0)
     throw InputError(s.source() + ": key 'contact.liquid_volume': capillary bridges have no LAMMPS equivalent in the deck");
+  if (s.num("air.viscosity_multiplier") > 0)
+    throw InputError(s.source() + ": key 'air.viscosity_multiplier': air drag (Schiller-Naumann on each clump) has no LAMMPS equivalent in the deck");
   SpreadingSession session(s, "");
   session.start(progress);  // spreadlab's poured bed (from the cache when it holds it)
   World& w = session.world();
