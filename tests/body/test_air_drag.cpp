@@ -2,7 +2,7 @@
 // - the kernel is 3 pi mu d u (1 + 0.15 Re^0.687) against the velocity, pi mu d^3 omega against
 //   the spin (to 1e-12), and nothing at zero viscosity;
 // - a falling steel sphere of 30 um reaches the Schiller-Naumann terminal velocity (solved
-//   here by bisection) within 0.1 %, 8 % below Stokes' rho g d^2 / (18 mu);
+//   here by bisection: 0.201 m/s at Re = 0.40) within 0.1 %, 7.4 % below Stokes' rho g d^2 / (18 mu);
 // - in the Stokes limit (100 x the viscosity, Re ~ 1e-4) the speed follows
 //   v_t (1 - exp(-t / tau)), tau = rho d^2 / (18 mu), within 0.3 % of v_t;
 // - a spinning sphere slows as exp(-t / tau_r), tau_r = rho d^2 / (60 mu), within 0.2 %;
