@@ -108,7 +108,6 @@ void add_gap(CLI::App& app) {
                   e.log_scale ? " log" : "", e.discrete ? " discrete" : "",
                   e.default_candidate ? "" : " (not a default candidate: --effects NAME or all)", e.strength_doc.c_str());
     }
-    std::printf("(air drag: not an engine feature yet)\n");
   });
 
   struct ObserveArgs {

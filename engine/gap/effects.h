@@ -12,11 +12,11 @@
 //   fines               powder.fines_fraction = s                off 0    [0, 0.3]
 //   stiffness           material.E = s x (the scene's E); gamma follows by Eq. 4 when
 //                       material.scale_gamma       off 1    [0.3, 10]   (log)
+//   air_drag            air.viscosity_multiplier = s (x 1.8e-5 Pa s; engine/body/air_drag.cpp)
+//                       off 0    [0, 2]
 //   capillary           contact.liquid_volume = s (m^3 per bridge) off 0  [0, 2e-16]
 //   base_friction       walls.base_friction = s  off = the scene's value (-1 = material.friction,
 //                       so 0.5 in the paper)      [0.1, 1.0]
-// Air drag (physics.md 8.6) is not an engine feature yet (it needs a body-force stage in
-// engine/core); it is not in the table.
 #pragma once
 #include <functional>
 #include <string>
