@@ -1,4 +1,4 @@
-// spreadlab bench [--scene NAME] [--threads N] [--steps S] [--json] [--cache-dir DIR]
+// spreadlab bench [--scene NAME] [--threads N] [--steps S] [--order morton|settled] [--json] [--cache-dir DIR]
 // Runs a standard benchmark scene (bench/scenes.h) from its cached settled bed and prints the
 // figures of docs/performance.md: sphere-steps/s, clump-steps/s, contacts per sphere, bytes
 // per sphere. Only the stepping phase is timed.
@@ -14,6 +14,7 @@
 #include "app/commands.h"
 #include "bench/scenes.h"
 #include "engine/core/hash.h"
+#include "engine/core/spatial_order.h"
 #include "engine/util/atomic_file.h"
 
 namespace spreadlab::app {
@@ -28,6 +29,7 @@ struct BenchArgs {
   std::string cache_dir;
   bool no_cache = false;
   std::string export_lammps;
+  std::string order = "morton";
 };
 
 void log_stderr(const char* s) { std::fprintf(stderr, "%s\n", s); }
@@ -51,6 +53,11 @@ void add_bench(CLI::App& app) {
   cmd->add_flag("--json", a->json, "print one JSON object");
   cmd->add_option("--cache-dir", a->cache_dir, "settled-bed cache (default ~/.cache/spreadlab/bench)");
   cmd->add_flag("--no-cache", a->no_cache, "settle again, do not read or write the cache");
+  cmd->add_option("--order", a->order,
+                  "memory order of the clumps while stepping: morton (a space-filling curve, as spreadlab runs) or "
+                  "settled (the bed's own, lattice-by-layers order)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"morton", "settled"}));
   cmd->add_option("--export-lammps", a->export_lammps,
                   "write the settled system as a LAMMPS/LIGGGHTS data file (bench/peers) and stop");
   cmd->callback([a]() {
@@ -65,6 +72,8 @@ void add_bench(CLI::App& app) {
       std::printf("wrote %s (%zu spheres, %zu clumps)\n", a->export_lammps.c_str(), s.n_spheres(), s.n_clumps());
       return;
     }
+    // after the export: the peers read the settled order (their own sorting is theirs)
+    if (a->order == "morton") sort_clumps_spatially(w.model(), w.state());
     const long long steps = a->steps > 0 ? a->steps : std::max<long long>(200, static_cast<long long>(4e7 / ns));
     w.run(a->warmup);
     const int64_t builds0 = s.nb.builds;
@@ -109,6 +118,7 @@ void add_bench(CLI::App& app) {
     j["from_cache"] = bw.from_cache;
     j["settle_wall_seconds"] = bw.settle_wall_seconds;
     j["law"] = w.model().law.description;
+    j["order"] = a->order;
     j["state_hash"] = hash_hex(state_hash(s));
     if (a->json) {
       std::printf("%s\n", j.dump().c_str());

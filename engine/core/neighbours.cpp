@@ -116,6 +116,17 @@ void for_candidates(const Grid& g, const State& s, double extra, double width, s
 
 }  // namespace
 
+void build_reverse_index(NeighbourList& nb, size_t n) {
+  // entries in increasing k for every sphere: a fixed gather order
+  const size_t m = nb.j.size();
+  nb.rev_start.assign(n + 1, 0);
+  for (size_t k = 0; k < m; ++k) ++nb.rev_start[nb.j[k] + 1];
+  for (size_t i = 0; i < n; ++i) nb.rev_start[i + 1] += nb.rev_start[i];
+  nb.rev_k.resize(m);
+  std::vector<uint32_t> fill(nb.rev_start.begin(), nb.rev_start.end() - 1);
+  for (size_t k = 0; k < m; ++k) nb.rev_k[fill[nb.j[k]]++] = static_cast<uint32_t>(k);
+}
+
 bool update_neighbours(const Model& model, State& s, bool force_rebuild) {
   NeighbourList& nb = s.nb;
   const size_t n = s.n_spheres();
@@ -177,13 +188,7 @@ bool update_neighbours(const Model& model, State& s, bool force_rebuild) {
   const size_t m = nb.j.size();
   nb.f.assign(m, {});
   nb.tj.assign(m, {});
-  // transposed index, entries in increasing k for every sphere (fixed gather order)
-  nb.rev_start.assign(n + 1, 0);
-  for (size_t k = 0; k < m; ++k) ++nb.rev_start[nb.j[k] + 1];
-  for (size_t i = 0; i < n; ++i) nb.rev_start[i + 1] += nb.rev_start[i];
-  nb.rev_k.resize(m);
-  std::vector<uint32_t> fill(nb.rev_start.begin(), nb.rev_start.end() - 1);
-  for (size_t k = 0; k < m; ++k) nb.rev_k[fill[nb.j[k]]++] = static_cast<uint32_t>(k);
+  build_reverse_index(nb, n);
   nb.ref_pos = s.sphere_pos;
   nb.valid = true;
   ++nb.builds;

@@ -38,6 +38,9 @@ struct NeighbourList {
 // when it rebuilt.
 bool update_neighbours(const Model& model, State& state, bool force_rebuild = false);
 
+// Rebuilds the transposed index (rev_start, rev_k) of a list with n spheres from its j.
+void build_reverse_index(NeighbourList& nb, size_t n);
+
 // Minimum-image y difference for a periodic domain of width w (w <= 0: not periodic).
 inline double min_image(double dy, double w) {
   if (w <= 0) return dy;

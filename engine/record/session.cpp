@@ -10,6 +10,7 @@
 #include <omp.h>
 
 #include "engine/core/hash.h"
+#include "engine/core/spatial_order.h"
 #include "engine/core/state_io.h"
 #include "engine/record/bytes.h"
 #include "engine/util/atomic_file.h"
@@ -69,6 +70,9 @@ void SpreadingSession::begin_external(const nlohmann::json& bed_info) {
 
 void SpreadingSession::begin_lift() {
   State& st = world_->state();
+  // before anything records a clump index (the flow recorder, heap_initial.csv): from here on a
+  // clump's index is its identity for the whole run
+  if (scene_.flag("run.spatial_order")) sort_clumps_spatially(world_->model(), st);
   if (!out_dir_.empty()) write_file_atomic(join(out_dir_, "heap_initial.csv"), heap_csv(world_->model(), st));
   st.blade.target_z_edge = c_.gap;
   st.blade.lift_speed = scene_.num("blade.lift_speed");
