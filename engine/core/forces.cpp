@@ -90,7 +90,8 @@ void pair_row(const Model& m, State& s, size_t i, double width, const Eval& eval
 // Wall contacts of sphere i, added to its force and torque; slots not hit are freed.
 template <class Eval>
 void wall_sphere(const Model& m, State& s, size_t i, Vec3& F, Vec3& T, const Eval& eval) {
-  WallContact* slots = &s.wall_contacts[i * kWallSlots];
+  uint32_t* keys = &s.wall_key[i * kWallSlots];
+  contact::History* hists = &s.wall_hist[i * kWallSlots];
   bool seen[kWallSlots] = {};
   const int c = s.sphere_clump[i];
   const ClumpType& ty = m.types[static_cast<size_t>(s.clump_type[c])];
@@ -98,11 +99,11 @@ void wall_sphere(const Model& m, State& s, size_t i, Vec3& F, Vec3& T, const Eva
   for_wall_hits(m, s.blade, s.sphere_pos[i], r, m.interaction_range, [&](const WallHit& w) {
     int slot = -1, free_slot = -1;
     for (int q = 0; q < kWallSlots; ++q) {
-      if (slots[q].key == w.key) slot = q;
-      else if (slots[q].key == 0 && free_slot < 0 && !seen[q]) free_slot = q;
+      if (keys[q] == w.key) slot = q;
+      else if (keys[q] == 0 && free_slot < 0 && !seen[q]) free_slot = q;
     }
     contact::History scratch;
-    contact::History& h = slot >= 0 ? slots[slot].hist : (free_slot >= 0 ? slots[free_slot].hist : scratch);
+    contact::History& h = slot >= 0 ? hists[slot] : (free_slot >= 0 ? hists[free_slot] : scratch);
     if (slot < 0 && free_slot >= 0) h = contact::History{};
     contact::Geom g;
     g.n = w.n;
@@ -122,16 +123,19 @@ void wall_sphere(const Model& m, State& s, size_t i, Vec3& F, Vec3& T, const Eva
       F += f;
       T += cross(l, f) + mr;
       if (used >= 0) {
-        slots[used].key = w.key;
+        keys[used] = w.key;
         seen[used] = true;
       }
     } else if (used >= 0 && h.bonded) {
-      slots[used].key = w.key;  // a bond or bridge still holds at negative overlap
+      keys[used] = w.key;  // a bond or bridge still holds at negative overlap
       seen[used] = true;
     }
   });
   for (int q = 0; q < kWallSlots; ++q)
-    if (!seen[q] && slots[q].key != 0) slots[q] = WallContact{};
+    if (!seen[q] && keys[q] != 0) {
+      keys[q] = 0;
+      hists[q] = contact::History{};
+    }
 }
 
 // Every thread of the team calls this: rows (dynamic), barrier, gather (static).

@@ -154,10 +154,11 @@ void permute_clumps(const Model&, State& s, const std::vector<uint32_t>& order) 
   for (size_t k = 0; k < nc; ++k)
     for (int q = s.clump_first_sphere[k]; q < s.clump_first_sphere[k + 1]; ++q) s.sphere_clump[static_cast<size_t>(q)] = static_cast<int>(k);
   {
-    std::vector<WallContact> w(s.wall_contacts.size());
+    std::vector<uint32_t> from(ns * kWallSlots);
     for (size_t q = 0; q < ns; ++q)
-      for (int slot = 0; slot < kWallSlots; ++slot) w[q * kWallSlots + slot] = s.wall_contacts[sfrom[q] * kWallSlots + slot];
-    s.wall_contacts = std::move(w);
+      for (int slot = 0; slot < kWallSlots; ++slot) from[q * kWallSlots + slot] = static_cast<uint32_t>(sfrom[q] * kWallSlots + slot);
+    gather(s.wall_key, from);
+    gather(s.wall_hist, from);
   }
   permute_list(s.nb, smap);
 }

@@ -23,12 +23,11 @@ struct BladeState {          // written by move_geometry (and by commands betwee
   double vz = 0;             // m/s, current vertical velocity (for contact kinematics)
 };
 
-// Wall-contact history of one sphere: a few slots keyed by wall (and cylinder index).
+// Wall contacts of a sphere: a few slots keyed by wall (and cylinder index). Keys and
+// histories are separate arrays: the force stage reads every sphere's keys each step (to free
+// the slots no longer hit) but a history only where a wall touches, so the keys of a sphere
+// share a quarter of a cache line instead of spanning four.
 inline constexpr int kWallSlots = 4;
-struct WallContact {
-  uint32_t key = 0;          // 0 = free slot; else (wall id << 24 | sub index) + 1
-  contact::History hist;
-};
 
 struct State {
   double time = 0;           // s, simulated time (integrate)
@@ -52,7 +51,10 @@ struct State {
   std::vector<Vec3> sphere_offset;      // m, centre - clump centre of mass (update_spheres)
   std::vector<Vec3> sphere_force;       // N, contact force (compute_contacts)
   std::vector<Vec3> sphere_torque;      // N m, contact torque about the sphere centre (compute_contacts)
-  std::vector<WallContact> wall_contacts;  // n_spheres * kWallSlots (compute_contacts)
+  std::vector<uint32_t> wall_key;       // n_spheres * kWallSlots: 0 = free slot, else
+                                        // (wall id << 24 | sub index) + 1 (compute_contacts)
+  std::vector<contact::History> wall_hist;  // n_spheres * kWallSlots: contact history of each
+                                        // used slot; a free slot's is clear (compute_contacts)
 
   // --- sphere-sphere contacts: Verlet list with history (update_neighbours, compute_contacts)
   NeighbourList nb;

@@ -10,7 +10,14 @@ namespace spreadlab {
 
 namespace {
 constexpr char kMagic[8] = {'S', 'P', 'L', 'S', 'T', 'A', 'T', 'E'};
-constexpr uint32_t kVersion = 2;  // 2: no per-entry torque on i (nb.ti)
+constexpr uint32_t kVersion = 3;  // 2: no per-entry torque on i (nb.ti); 3: wall keys and
+                                  // histories in two arrays (versions 1-2: one of slots)
+
+// A wall slot as versions 1 and 2 stored it (key, then history: 64 bytes)
+struct WallSlotV2 {
+  uint32_t key = 0;
+  contact::History hist;
+};
 
 template <class T>
 void put(std::string& out, const T& v) {
@@ -42,7 +49,21 @@ void each_array(Io&& io, auto& s, uint32_t version = kVersion) {
   io(s.clump_type); io(s.clump_first_sphere); io(s.pos); io(s.quat); io(s.vel); io(s.angmom);
   io(s.omega); io(s.force); io(s.torque);
   io(s.sphere_clump); io(s.sphere_radius); io(s.sphere_pos); io(s.sphere_offset);
-  io(s.sphere_force); io(s.sphere_torque); io(s.wall_contacts);
+  io(s.sphere_force); io(s.sphere_torque);
+  if (version <= 2) {
+    std::vector<WallSlotV2> slots;
+    io(slots);
+    if constexpr (!std::is_const_v<std::remove_reference_t<decltype(s)>>) {
+      s.wall_key.resize(slots.size());
+      s.wall_hist.resize(slots.size());
+      for (size_t k = 0; k < slots.size(); ++k) {
+        s.wall_key[k] = slots[k].key;
+        s.wall_hist[k] = slots[k].hist;
+      }
+    }
+  } else {
+    io(s.wall_key); io(s.wall_hist);
+  }
   io(s.nb.start); io(s.nb.j); io(s.nb.hist); io(s.nb.f);
   if (version == 1) {
     std::vector<Vec3> ti;
@@ -95,7 +116,7 @@ void read_state(const std::string& in, size_t& pos, State& s, const std::string&
   if (std::memcmp(magic, kMagic, sizeof magic) != 0) throw InputError(origin + ": not a spreadlab state");
   uint32_t version = 0;
   get(in, pos, version, origin);
-  if (version != kVersion && version != 1)
+  if (version < 1 || version > kVersion)
     throw InputError(origin + ": state version " + std::to_string(version) + ", expected " + std::to_string(kVersion));
   uint64_t nc = 0, ns = 0;
   get(in, pos, nc, origin);
@@ -112,7 +133,8 @@ void read_state(const std::string& in, size_t& pos, State& s, const std::string&
   uint64_t got = 0;
   get(in, pos, got, origin);
   if (got != want) throw InputError(origin + ": state checksum mismatch (corrupt file)");
-  if (s.pos.size() != nc || s.sphere_pos.size() != ns || s.clump_first_sphere.size() != nc + 1)
+  if (s.pos.size() != nc || s.sphere_pos.size() != ns || s.clump_first_sphere.size() != nc + 1 ||
+      s.wall_key.size() != ns * kWallSlots || s.wall_hist.size() != ns * kWallSlots)
     throw InputError(origin + ": inconsistent state sizes");
 }
 

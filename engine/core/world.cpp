@@ -41,7 +41,10 @@ int World::add_clump(int type, const Vec3& pos, const Quat& q, const Vec3& vel, 
     s.sphere_pos.push_back(pos + off);
     s.sphere_force.push_back({});
     s.sphere_torque.push_back({});
-    for (int w = 0; w < kWallSlots; ++w) s.wall_contacts.push_back({});
+    for (int w = 0; w < kWallSlots; ++w) {
+      s.wall_key.push_back(0);
+      s.wall_hist.push_back({});
+    }
   }
   s.clump_first_sphere.push_back(static_cast<int>(s.n_spheres()));
   // the new spheres are appended: the neighbour list stays valid for the old ones (and keeps
@@ -58,11 +61,13 @@ void World::prepare() {
   // (the touching flags too: an entry that does not touch must keep a clear history)
   const std::vector<contact::History> hist = state_.nb.hist;
   const std::vector<uint8_t> touching = state_.nb.touching;
-  const std::vector<WallContact> walls = state_.wall_contacts;
+  const std::vector<uint32_t> wall_key = state_.wall_key;
+  const std::vector<contact::History> wall_hist = state_.wall_hist;
   compute_contacts(model_, state_);
   state_.nb.hist = hist;
   state_.nb.touching = touching;
-  state_.wall_contacts = walls;
+  state_.wall_key = wall_key;
+  state_.wall_hist = wall_hist;
   reduce_to_clumps(model_, state_);
   ready_ = true;
 }

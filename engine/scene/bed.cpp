@@ -1,5 +1,6 @@
 #include "engine/scene/bed.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -233,7 +234,8 @@ BedInfo make_bed(const Scene& s, const CaseParams& c, World& world, const BedOpt
     st.angmom = soft.state().angmom;
     st.omega = soft.state().omega;
     st.nb = NeighbourList{};
-    for (auto& wc : st.wall_contacts) wc = WallContact{};
+    std::fill(st.wall_key.begin(), st.wall_key.end(), 0u);
+    std::fill(st.wall_hist.begin(), st.wall_hist.end(), contact::History{});
     world.invalidate();
     clock.phase = 1;
     clock.t_begin = st.time;

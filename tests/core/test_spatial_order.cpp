@@ -59,7 +59,7 @@ Outcome relabel_and_compare(const std::vector<uint32_t>& order, int before, int 
   permute_clumps(b->model(), b->state(), order);
   permute_clumps(c->model(), c->state(), order);
   for (auto& h : c->state().nb.hist) h = contact::History{};
-  for (auto& wc : c->state().wall_contacts) wc.hist = contact::History{};
+  for (auto& h : c->state().wall_hist) h = contact::History{};
   a->run(after);
   b->run(after);
   c->run(after);
@@ -109,8 +109,9 @@ TEST(SpatialOrder, SpheresWallSlotsAndListFollowTheirClumps) {
       ASSERT_EQ(s.sphere_pos[sn].x, before.sphere_pos[so].x);
       ASSERT_EQ(s.sphere_force[sn].z, before.sphere_force[so].z);
       for (int slot = 0; slot < kWallSlots; ++slot) {
-        ASSERT_EQ(s.wall_contacts[sn * kWallSlots + slot].key, before.wall_contacts[so * kWallSlots + slot].key);
-        wall_hist += s.wall_contacts[sn * kWallSlots + slot].key != 0;
+        ASSERT_EQ(s.wall_key[sn * kWallSlots + slot], before.wall_key[so * kWallSlots + slot]);
+        ASSERT_EQ(s.wall_hist[sn * kWallSlots + slot].tangential.x, before.wall_hist[so * kWallSlots + slot].tangential.x);
+        wall_hist += s.wall_key[sn * kWallSlots + slot] != 0;
       }
     }
   }

@@ -1,0 +1,141 @@
+// State files (engine/core/state_io.cpp): a round trip is bit-identical, every array included,
+// and a version-2 file (wall slots as one array of {key, history}, as the bed caches and
+// checkpoints of earlier versions hold them) reads into the same state.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "engine/core/hash.h"
+#include "engine/core/state_io.h"
+#include "engine/util/errors.h"
+#include "small_packing.h"
+
+using namespace spreadlab;
+
+namespace {
+
+std::unique_ptr<World> stepped_packing() {
+  test::PackingSpec spec;
+  spec.seed = 5;
+  spec.layers = 2;
+  spec.shapes = {{{{0, 0, 0}, 10e-6}}, {{{-4e-6, 0, 0}, 8e-6}, {{5e-6, 1e-6, 0}, 7e-6}}};
+  auto w = test::small_packing(spec);
+  // the packing rattles: step until spheres touch the floor (wall slots in use, deterministic)
+  auto used = [&] {
+    size_t u = 0;
+    for (uint32_t k : w->state().wall_key) u += k != 0;
+    return u;
+  };
+  w->run(1000);
+  for (int k = 0; k < 100 && used() < 2; ++k) w->run(50);
+  return w;
+}
+
+template <class T>
+void put_vec(std::string& out, const std::vector<T>& v) {
+  const uint64_t n = v.size();
+  put_bytes(out, &n, sizeof n);
+  put_bytes(out, v.data(), n * sizeof(T));
+}
+
+// The version-2 layout, written field by field as that version did.
+std::string version2(const State& s) {
+  std::string out;
+  const uint32_t version = 2;
+  const uint64_t nc = s.n_clumps(), ns = s.n_spheres();
+  const uint8_t valid = s.nb.valid;
+  put_bytes(out, "SPLSTATE", 8);
+  put_bytes(out, &version, sizeof version);
+  put_bytes(out, &nc, sizeof nc);
+  put_bytes(out, &ns, sizeof ns);
+  put_bytes(out, &s.time, sizeof s.time);
+  put_bytes(out, &s.step, sizeof s.step);
+  put_bytes(out, &s.blade, sizeof s.blade);
+  put_bytes(out, &s.nb.builds, sizeof s.nb.builds);
+  put_bytes(out, &valid, sizeof valid);
+  put_vec(out, s.clump_type); put_vec(out, s.clump_first_sphere); put_vec(out, s.pos); put_vec(out, s.quat);
+  put_vec(out, s.vel); put_vec(out, s.angmom); put_vec(out, s.omega); put_vec(out, s.force); put_vec(out, s.torque);
+  put_vec(out, s.sphere_clump); put_vec(out, s.sphere_radius); put_vec(out, s.sphere_pos); put_vec(out, s.sphere_offset);
+  put_vec(out, s.sphere_force); put_vec(out, s.sphere_torque);
+  struct Slot {
+    uint32_t key;
+    contact::History hist;
+  };
+  static_assert(sizeof(Slot) == 64);
+  std::vector<Slot> slots(s.wall_key.size());
+  for (size_t k = 0; k < slots.size(); ++k) slots[k] = {s.wall_key[k], s.wall_hist[k]};
+  put_vec(out, slots);
+  put_vec(out, s.nb.start); put_vec(out, s.nb.j); put_vec(out, s.nb.hist); put_vec(out, s.nb.f); put_vec(out, s.nb.tj);
+  put_vec(out, s.nb.touching); put_vec(out, s.nb.rev_start); put_vec(out, s.nb.rev_k); put_vec(out, s.nb.ref_pos);
+  const uint64_t sum = fnv64(out.data(), out.size());
+  put_bytes(out, &sum, sizeof sum);
+  return out;
+}
+
+void expect_same(const State& a, const State& b) {
+  EXPECT_EQ(state_hash(a), state_hash(b));
+  EXPECT_EQ(a.wall_key, b.wall_key);
+  ASSERT_EQ(a.wall_hist.size(), b.wall_hist.size());
+  EXPECT_EQ(0, std::memcmp(a.wall_hist.data(), b.wall_hist.data(), a.wall_hist.size() * sizeof(contact::History)));
+  ASSERT_EQ(a.nb.hist.size(), b.nb.hist.size());
+  EXPECT_EQ(0, std::memcmp(a.nb.hist.data(), b.nb.hist.data(), a.nb.hist.size() * sizeof(contact::History)));
+  EXPECT_EQ(a.nb.j, b.nb.j);
+  EXPECT_EQ(a.nb.touching, b.nb.touching);
+  EXPECT_EQ(a.sphere_force.size(), b.sphere_force.size());
+}
+
+TEST(StateIo, RoundTripIsBitIdenticalWithWallSlotsInUse) {
+  auto w = stepped_packing();
+  const State& s = w->state();
+  size_t used = 0;
+  for (uint32_t k : s.wall_key) used += k != 0;
+  EXPECT_GE(used, 2u);
+  std::string data;
+  write_state(s, data);
+  State back;
+  size_t pos = 0;
+  read_state(data, pos, back, "mem");
+  EXPECT_EQ(pos, data.size());
+  expect_same(s, back);
+}
+
+TEST(StateIo, Version2FileReadsIntoTheSameState) {
+  auto w = stepped_packing();
+  const std::string data = version2(w->state());
+  State back;
+  size_t pos = 0;
+  read_state(data, pos, back, "v2.state");
+  expect_same(w->state(), back);
+  // and it steps on exactly as the original does
+  World again(w->model());
+  again.state() = back;
+  again.set_ready();
+  w->run(200);
+  again.run(200);
+  EXPECT_EQ(state_hash(w->state()), state_hash(again.state()));
+}
+
+TEST(StateIo, CorruptOrFutureFilesAreClearErrors) {
+  auto w = stepped_packing();
+  std::string data;
+  write_state(w->state(), data);
+  State back;
+  size_t pos = 0;
+  std::string flipped = data;
+  flipped[data.size() / 2] ^= 1;
+  try {
+    read_state(flipped, pos, back, "bed.state");
+    FAIL() << "a flipped byte was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bed.state"), std::string::npos);
+  }
+  std::string future = data;
+  const uint32_t v = 99;
+  std::memcpy(&future[8], &v, sizeof v);
+  pos = 0;
+  EXPECT_THROW(read_state(future, pos, back, "bed.state"), InputError);
+  pos = 0;
+  EXPECT_THROW(read_state(data.substr(0, data.size() - 9), pos, back, "bed.state"), InputError);
+}
+
+}  // namespace
