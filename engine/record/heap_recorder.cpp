@@ -9,9 +9,13 @@
 
 namespace spreadlab::record {
 
+namespace {
+// bin width over D: the fast tier's heap is ~5 D high, and its slope must span 3 bins or more
+constexpr double kBinOverD = 0.5;
+}  // namespace
+
 void HeapRecorder::sample(const Model& m, const State& s, const scene::CaseParams& c) {
-  // bins of D/2: the fast tier's heap is ~5 D high, and its slope must span 3 bins or more
-  const double D = c.D, w = 0.5 * D, xf = s.blade.x_front;
+  const double D = c.D, w = kBinOverD * D, xf = s.blade.x_front;
   double top[kBins];
   std::fill(top, top + kBins, -1.0);  // -1: empty bin
   for (size_t k = 0; k < s.n_clumps(); ++k) {
@@ -44,7 +48,7 @@ void HeapRecorder::sample(const Model& m, const State& s, const scene::CaseParam
   t.push_back(s.time);
   angle_deg.push_back(angle);
   crest_over_D.push_back(H / D);
-  toe_over_D.push_back(top[crest] >= 0 ? (toe + 1) * 0.5 : 0.0);
+  toe_over_D.push_back(top[crest] >= 0 ? (toe + 1) * kBinOverD : 0.0);
   bins.push_back(n);
 }
 

@@ -85,6 +85,8 @@ E2 "--set blade.speed=fast: key 'blade.speed': must be a number" out "--set: wro
 E2 "--set blade.sped=0.1: unknown key 'blade.sped' \(did you mean 'blade.speed'\?\)" out "--set: unknown key, did you mean" -- "$EXE" run "$CI" --set blade.sped=0.1 --out out
 E2 "--set blade.speed: expected KEY=VALUE" out "--set: no value" -- "$EXE" run "$CI" --set blade.speed --out out
 E2 "key 'run.seed': value -3.0 out of range" out "--set: out of range" -- "$EXE" run "$CI" --set run.seed=-3 --out out
+E2 "--set run.spatial_order=maybe: key 'run.spatial_order': must be a boolean" out "--set: not a boolean" -- "$EXE" run "$CI" --set run.spatial_order=maybe --out out
+E2 "--order: bogus not in \{morton,settled\}" - "bench: unknown --order" -- "$EXE" bench --order bogus
 # effects the LAMMPS deck cannot express are refused before anything is poured or written
 E2 "key 'contact.liquid_volume': capillary bridges have no LAMMPS equivalent" out "export lammps: capillary" -- "$EXE" export lammps "$CI" --set contact.liquid_volume=1e-17 --out out
 E2 "key 'air.viscosity_multiplier': air drag .* has no LAMMPS equivalent" out "export lammps: air drag" -- "$EXE" export lammps "$CI" --set air.viscosity_multiplier=1 --out out
