@@ -261,8 +261,8 @@ double bytes_per_sphere(const World& w) {
   add(s.clump_type); add(s.clump_first_sphere); add(s.pos); add(s.quat); add(s.vel);
   add(s.angmom); add(s.omega); add(s.force); add(s.torque);
   add(s.sphere_clump); add(s.sphere_radius); add(s.sphere_pos); add(s.sphere_offset);
-  add(s.sphere_force); add(s.sphere_torque); add(s.wall_key); add(s.wall_hist);
-  add(s.nb.start); add(s.nb.j); add(s.nb.hist); add(s.nb.f); add(s.nb.tj);
+  add(s.sphere_force); add(s.sphere_torque); add(s.wall_key); add(s.wall_hist); add(s.wall_roll);
+  add(s.nb.start); add(s.nb.j); add(s.nb.hist); add(s.nb.roll); add(s.nb.f); add(s.nb.tj);
   add(s.nb.touching); add(s.nb.rev_start); add(s.nb.rev_k); add(s.nb.ref_pos);
   for (const auto& t : w.model().types)
     b += sizeof(t) + t.shape.centres.capacity() * sizeof(Vec3) + t.shape.radii.capacity() * sizeof(double);

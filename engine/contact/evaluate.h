@@ -11,10 +11,13 @@
 namespace spreadlab::contact {
 
 // Computes the force F on sphere i (N) and the rolling torque M on i (N m) of one contact, and
-// updates its history. Returns false when nothing acts (then the history is cleared, so a new
-// contact starts fresh).
+// updates its history and rolling spring (`roll`: the contact's stored spring, N m; null = a
+// spring that lasts this call only, for laws without a rolling model). Returns false when
+// nothing acts (then the history and spring are cleared, so a new contact starts fresh).
 inline bool evaluate(const Law& law, const PairParams& p, const Geom& g, double Rroll,
-                     History& h, Vec3& F, Vec3& M) {
+                     History& h, Vec3& F, Vec3& M, Vec3* roll = nullptr) {
+  Vec3 scratch;
+  Vec3& spring = roll ? *roll : scratch;
   const Normal nm = law.normal(p, g, h);
   double fextra = 0;
   bool extra = false;
@@ -29,6 +32,7 @@ inline bool evaluate(const Law& law, const PairParams& p, const Geom& g, double 
     const uint32_t bonds = h.bonded;
     h = History{};
     h.bonded = bonds;  // the normal model and the extras own their bond bits
+    spring = {};
     F = fextra * g.n;
     M = {};
     return extra;
@@ -36,7 +40,7 @@ inline bool evaluate(const Law& law, const PairParams& p, const Geom& g, double 
   const double fd = -law.damping(p, nm.sn, g.mstar) * g.vn;
   const Vec3 ft = law.tangential(p, g, nm, law.damping, h);
   F = (nm.fn + fd + fextra) * g.n + ft;
-  M = law.rolling ? law.rolling(p, g, nm, Rroll, h) : Vec3{};
+  M = law.rolling ? law.rolling(p, g, nm, Rroll, spring) : Vec3{};
   return true;
 }
 

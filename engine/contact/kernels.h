@@ -16,7 +16,7 @@ namespace spreadlab::contact::kernels {
 #define TANGENTIAL(name, fn, doc) \
   Vec3 fn(const PairParams&, const Geom&, const Normal&, DampingFn, History&);
 #define ROLLING(name, fn, doc) \
-  Vec3 fn(const PairParams&, const Geom&, const Normal&, double, History&);
+  Vec3 fn(const PairParams&, const Geom&, const Normal&, double, Vec3&);
 #define EXTRA(name, fn, range, doc)                           \
   bool fn(const PairParams&, const Geom&, History&, double&); \
   double range(const PairParams&, double);

@@ -44,9 +44,12 @@ struct Geom {
 };
 
 // Per-contact history, kept across steps and neighbour rebuilds; zeroed when a contact ends.
+// The rolling spring (N m, the elastic rolling torque on i of the type C model) is not in it:
+// it is stored apart (NeighbourList::roll, State::wall_roll) and only when the law has a
+// rolling model (as LAMMPS sizes a pair's history by its sub-models), so that the paper's case
+// (no rolling resistance) neither stores nor streams 24 bytes per entry that stay zero.
 struct History {
   Vec3 tangential;     // m, accumulated tangential displacement (in the tangent plane)
-  Vec3 rolling;        // N m, elastic rolling torque (type C model)
   uint32_t bonded = 0; // 1 while a JKR bond / liquid bridge holds
   float aux = 0;       // a normal model's cached value: jkr keeps sqrt(contact radius) here
                        // (m^1/2) as the next step's Newton start; 0 = none
@@ -68,8 +71,9 @@ using DampingFn = double (*)(const PairParams&, double stiffness, double mstar);
 // Returns the tangential force on i (N), updating history.tangential.
 using TangentialFn = Vec3 (*)(const PairParams&, const Geom&, const Normal&, DampingFn,
                               History&);
-// Returns the rolling-resistance torque on i (N m); Rr is the rolling radius (m).
-using RollingFn = Vec3 (*)(const PairParams&, const Geom&, const Normal&, double Rr, History&);
+// Returns the rolling-resistance torque on i (N m); Rr is the rolling radius (m); spring is the
+// contact's elastic rolling torque on i (N m), kept across steps.
+using RollingFn = Vec3 (*)(const PairParams&, const Geom&, const Normal&, double Rr, Vec3& spring);
 // Extra normal force on i along n (N), e.g. a capillary bridge; may act at negative overlap.
 // Returns false when it does not act (so the caller may end the contact).
 using ExtraFn = bool (*)(const PairParams&, const Geom&, History&, double& fn_out);

@@ -16,18 +16,18 @@ namespace {
 Vec3 rolling_part(const Geom& g) { return g.w_rel - dot(g.w_rel, g.n) * g.n; }
 }  // namespace
 
-Vec3 no_rolling(const PairParams&, const Geom&, const Normal&, double, History&) { return {}; }
+Vec3 no_rolling(const PairParams&, const Geom&, const Normal&, double, Vec3&) { return {}; }
 
-Vec3 cdt_rolling(const PairParams& p, const Geom& g, const Normal& nm, double Rr, History&) {
+Vec3 cdt_rolling(const PairParams& p, const Geom& g, const Normal& nm, double Rr, Vec3&) {
   const Vec3 w = rolling_part(g);
   const double wn = norm(w);
   if (wn <= 1e-12) return {};
   return (-p.mu_r * nm.fn_friction * Rr / wn) * w;
 }
 
-Vec3 epsd_rolling(const PairParams& p, const Geom& g, const Normal& nm, double Rr, History& h) {
+Vec3 epsd_rolling(const PairParams& p, const Geom& g, const Normal& nm, double Rr, Vec3& spring) {
   const Vec3 w = rolling_part(g);
-  Vec3 mk = h.rolling;
+  Vec3 mk = spring;
   const double mag2 = norm2(mk);
   if (mag2 > 0) {  // keep the spring torque in the tangent plane as the contact turns
     mk -= dot(mk, g.n) * g.n;
@@ -45,7 +45,7 @@ Vec3 epsd_rolling(const PairParams& p, const Geom& g, const Normal& nm, double R
     const double Ir = 1.4 * g.mstar * Rr * Rr;
     md = (-p.eta_r * 2.0 * std::sqrt(Ir * kr)) * w;
   }
-  h.rolling = mk;
+  spring = mk;
   return mk + md;
 }
 

@@ -15,15 +15,15 @@ namespace {
 struct GenericEval {
   const contact::Law& law;
   bool operator()(const contact::PairParams& p, const contact::Geom& g, double Rr,
-                  contact::History& h, Vec3& F, Vec3& M) const {
-    return contact::evaluate(law, p, g, Rr, h, F, M);
+                  contact::History& h, Vec3* roll, Vec3& F, Vec3& M) const {
+    return contact::evaluate(law, p, g, Rr, h, F, M, roll);
   }
 };
 template <contact::FastKind K>
 struct FastEval {
   bool operator()(const contact::PairParams& p, const contact::Geom& g, double,
-                  contact::History& h, Vec3& F, Vec3& M) const {
-    return contact::evaluate_fast<K>(p, g, h, F, M);
+                  contact::History& h, Vec3*, Vec3& F, Vec3& M) const {
+    return contact::evaluate_fast<K>(p, g, h, F, M);  // no rolling model: no spring
   }
 };
 
@@ -40,6 +40,7 @@ void pair_row(const Model& m, State& s, size_t i, double width, const Eval& eval
   const double ri = s.sphere_radius[i];
   const Vec3 pi = s.sphere_pos[i];
   const double range = m.interaction_range;
+  const bool springs = !nb.roll.empty();  // the law has a rolling model (World::step sizes it)
   Vec3 Fi, Ti;
   for (uint32_t k = nb.start[i]; k < nb.start[i + 1]; ++k) {
     const uint32_t j = nb.j[k];
@@ -52,6 +53,7 @@ void pair_row(const Model& m, State& s, size_t i, double width, const Eval& eval
       if (nb.touching[k] || h.bonded) {
         nb.touching[k] = 0;
         h = contact::History{};
+        if (springs) nb.roll[k] = {};
       }
       continue;
     }
@@ -73,7 +75,7 @@ void pair_row(const Model& m, State& s, size_t i, double width, const Eval& eval
     g.mstar = ti.mass * tj.mass / (ti.mass + tj.mass);
     g.dt = m.stepping.dt;
     Vec3 F, M;
-    if (eval(m.pair(ti.material, tj.material), g, g.Rstar, h, F, M)) {
+    if (eval(m.pair(ti.material, tj.material), g, g.Rstar, h, springs ? &nb.roll[k] : nullptr, F, M)) {
       Fi += F;
       Ti += cross(li, F) + M;
       nb.f[k] = F;
@@ -92,6 +94,7 @@ template <class Eval>
 void wall_sphere(const Model& m, State& s, size_t i, Vec3& F, Vec3& T, const Eval& eval) {
   uint32_t* keys = &s.wall_key[i * kWallSlots];
   contact::History* hists = &s.wall_hist[i * kWallSlots];
+  Vec3* springs = s.wall_roll.empty() ? nullptr : &s.wall_roll[i * kWallSlots];
   bool seen[kWallSlots] = {};
   const int c = s.sphere_clump[i];
   const ClumpType& ty = m.types[static_cast<size_t>(s.clump_type[c])];
@@ -104,7 +107,12 @@ void wall_sphere(const Model& m, State& s, size_t i, Vec3& F, Vec3& T, const Eva
     }
     contact::History scratch;
     contact::History& h = slot >= 0 ? hists[slot] : (free_slot >= 0 ? hists[free_slot] : scratch);
-    if (slot < 0 && free_slot >= 0) h = contact::History{};
+    const int used = slot >= 0 ? slot : free_slot;
+    Vec3* spring = springs && used >= 0 ? &springs[used] : nullptr;
+    if (slot < 0 && free_slot >= 0) {
+      h = contact::History{};
+      if (spring) *spring = {};
+    }
     contact::Geom g;
     g.n = w.n;
     g.overlap = w.overlap;
@@ -117,8 +125,7 @@ void wall_sphere(const Model& m, State& s, size_t i, Vec3& F, Vec3& T, const Eva
     g.mstar = ty.mass;
     g.dt = m.stepping.dt;
     Vec3 f, mr;
-    const bool act = eval(m.pair(ty.material, w.material), g, r, h, f, mr);
-    const int used = slot >= 0 ? slot : free_slot;
+    const bool act = eval(m.pair(ty.material, w.material), g, r, h, spring, f, mr);
     if (act) {
       F += f;
       T += cross(l, f) + mr;
@@ -135,6 +142,7 @@ void wall_sphere(const Model& m, State& s, size_t i, Vec3& F, Vec3& T, const Eva
     if (!seen[q] && keys[q] != 0) {
       keys[q] = 0;
       hists[q] = contact::History{};
+      if (springs) springs[q] = {};
     }
 }
 

@@ -161,6 +161,9 @@ bool update_neighbours(const Model& model, State& s, bool force_rebuild) {
   std::vector<uint32_t> jj(start[n]);
   std::vector<contact::History> hist(start[n]);
   std::vector<uint8_t> touching(start[n], 0);
+  const bool springs = model.law.rolling != nullptr;
+  const bool old_springs = springs && nb.roll.size() == nb.j.size();
+  std::vector<Vec3> roll(springs ? start[n] : 0);
   // the old list is reused when its spheres are a prefix of the current ones (same count, or
   // clumps appended by World::add_clump, which keeps the indices of the spheres already there)
   const bool have_old = nb.valid && !nb.start.empty() && nb.start.size() <= n + 1;
@@ -177,6 +180,7 @@ bool update_neighbours(const Model& model, State& s, bool force_rebuild) {
       while (o < oe && nb.j[o] < jj[k]) ++o;
       if (o < oe && nb.j[o] == jj[k]) {
         hist[k] = nb.hist[o];
+        if (old_springs) roll[k] = nb.roll[o];
         touching[k] = nb.touching[o];  // an entry with touching == 0 and no bond has History{}
       }
     }
@@ -185,6 +189,7 @@ bool update_neighbours(const Model& model, State& s, bool force_rebuild) {
   nb.j = std::move(jj);
   nb.hist = std::move(hist);
   nb.touching = std::move(touching);
+  nb.roll = std::move(roll);
   const size_t m = nb.j.size();
   nb.f.assign(m, {});
   nb.tj.assign(m, {});

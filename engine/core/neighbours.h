@@ -20,6 +20,8 @@ struct NeighbourList {
   std::vector<uint32_t> start;       // size n_spheres + 1: row i is [start[i], start[i+1])
   std::vector<uint32_t> j;           // partner sphere of each entry
   std::vector<contact::History> hist;  // contact history of each entry
+  std::vector<Vec3> roll;            // N m, rolling spring of each entry (the elastic rolling
+                                     // torque on i); empty when the law has no rolling model
   // per-entry outputs of compute_contacts, valid where touching[k]: force on i (N) and torque
   // on j about its sphere centre (N m), for the gather onto j (i's side is summed in its row)
   std::vector<Vec3> f, tj;

@@ -62,18 +62,18 @@ void permute_list(NeighbourList& nb, const std::vector<uint32_t>& smap) {
   out.touching.resize(m);
   out.f.resize(m);
   out.tj.assign(m, {});
+  const bool springs = nb.roll.size() == m && m > 0;
+  out.roll.resize(springs ? m : 0);
   for (size_t q = 0; q < m; ++q) {
     const Entry& x = e[q];
     ++out.start[x.a + 1];
     out.j[q] = x.b;
     contact::History h = nb.hist[x.k];
-    if (x.flipped) {
-      // the history is i's view of the pair: the partner's view has the opposite spring
-      // displacement and rolling torque; bond flag and the normal model's cache are symmetric
-      h.tangential = -h.tangential;
-      h.rolling = -h.rolling;
-    }
+    // the history is i's view of the pair: the partner's view has the opposite spring
+    // displacement and rolling torque; bond flag and the normal model's cache are symmetric
+    if (x.flipped) h.tangential = -h.tangential;
     out.hist[q] = h;
+    if (springs) out.roll[q] = x.flipped ? -nb.roll[x.k] : nb.roll[x.k];
     out.touching[q] = nb.touching[x.k];
     // f: force on the row's sphere (this step's output, kept for views of the state); tj is
     // scratch of the force stage, recomputed before it is read
@@ -159,6 +159,7 @@ void permute_clumps(const Model&, State& s, const std::vector<uint32_t>& order) 
       for (int slot = 0; slot < kWallSlots; ++slot) from[q * kWallSlots + slot] = static_cast<uint32_t>(sfrom[q] * kWallSlots + slot);
     gather(s.wall_key, from);
     gather(s.wall_hist, from);
+    if (s.wall_roll.size() == from.size()) gather(s.wall_roll, from);
   }
   permute_list(s.nb, smap);
 }

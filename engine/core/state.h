@@ -55,6 +55,8 @@ struct State {
                                         // (wall id << 24 | sub index) + 1 (compute_contacts)
   std::vector<contact::History> wall_hist;  // n_spheres * kWallSlots: contact history of each
                                         // used slot; a free slot's is clear (compute_contacts)
+  std::vector<Vec3> wall_roll;          // N m, n_spheres * kWallSlots rolling springs; empty
+                                        // when the law has no rolling model (compute_contacts)
 
   // --- sphere-sphere contacts: Verlet list with history (update_neighbours, compute_contacts)
   NeighbourList nb;

@@ -10,14 +10,27 @@ namespace spreadlab {
 
 namespace {
 constexpr char kMagic[8] = {'S', 'P', 'L', 'S', 'T', 'A', 'T', 'E'};
-constexpr uint32_t kVersion = 3;  // 2: no per-entry torque on i (nb.ti); 3: wall keys and
-                                  // histories in two arrays (versions 1-2: one of slots)
+constexpr uint32_t kVersion = 3;  // 2: no per-entry torque on i (nb.ti); 3: wall keys,
+                                  // histories and rolling springs in separate arrays, the
+                                  // springs only where the law has a rolling model
 
-// A wall slot as versions 1 and 2 stored it (key, then history: 64 bytes)
+// A contact history and a wall slot as versions 1 and 2 stored them (56 and 64 bytes)
+struct HistoryV2 {
+  Vec3 tangential, rolling;
+  uint32_t bonded = 0;
+  float aux = 0;
+};
 struct WallSlotV2 {
   uint32_t key = 0;
-  contact::History hist;
+  HistoryV2 hist;
 };
+contact::History from_v2(const HistoryV2& h) {
+  contact::History out;
+  out.tangential = h.tangential;
+  out.bonded = h.bonded;
+  out.aux = h.aux;
+  return out;
+}
 
 template <class T>
 void put(std::string& out, const T& v) {
@@ -50,21 +63,39 @@ void each_array(Io&& io, auto& s, uint32_t version = kVersion) {
   io(s.omega); io(s.force); io(s.torque);
   io(s.sphere_clump); io(s.sphere_radius); io(s.sphere_pos); io(s.sphere_offset);
   io(s.sphere_force); io(s.sphere_torque);
+  constexpr bool reading = !std::is_const_v<std::remove_reference_t<decltype(s)>>;
   if (version <= 2) {
     std::vector<WallSlotV2> slots;
     io(slots);
-    if constexpr (!std::is_const_v<std::remove_reference_t<decltype(s)>>) {
+    if constexpr (reading) {
       s.wall_key.resize(slots.size());
       s.wall_hist.resize(slots.size());
+      s.wall_roll.resize(slots.size());
       for (size_t k = 0; k < slots.size(); ++k) {
         s.wall_key[k] = slots[k].key;
-        s.wall_hist[k] = slots[k].hist;
+        s.wall_hist[k] = from_v2(slots[k].hist);
+        s.wall_roll[k] = slots[k].hist.rolling;
       }
     }
   } else {
-    io(s.wall_key); io(s.wall_hist);
+    io(s.wall_key); io(s.wall_hist); io(s.wall_roll);
   }
-  io(s.nb.start); io(s.nb.j); io(s.nb.hist); io(s.nb.f);
+  io(s.nb.start); io(s.nb.j);
+  if (version <= 2) {
+    std::vector<HistoryV2> hist;
+    io(hist);
+    if constexpr (reading) {
+      s.nb.hist.resize(hist.size());
+      s.nb.roll.resize(hist.size());
+      for (size_t k = 0; k < hist.size(); ++k) {
+        s.nb.hist[k] = from_v2(hist[k]);
+        s.nb.roll[k] = hist[k].rolling;
+      }
+    }
+  } else {
+    io(s.nb.hist); io(s.nb.roll);
+  }
+  io(s.nb.f);
   if (version == 1) {
     std::vector<Vec3> ti;
     io(ti);
@@ -134,7 +165,9 @@ void read_state(const std::string& in, size_t& pos, State& s, const std::string&
   get(in, pos, got, origin);
   if (got != want) throw InputError(origin + ": state checksum mismatch (corrupt file)");
   if (s.pos.size() != nc || s.sphere_pos.size() != ns || s.clump_first_sphere.size() != nc + 1 ||
-      s.wall_key.size() != ns * kWallSlots || s.wall_hist.size() != ns * kWallSlots)
+      s.wall_key.size() != ns * kWallSlots || s.wall_hist.size() != ns * kWallSlots ||
+      (!s.wall_roll.empty() && s.wall_roll.size() != ns * kWallSlots) ||
+      (!s.nb.roll.empty() && s.nb.roll.size() != s.nb.hist.size()))
     throw InputError(origin + ": inconsistent state sizes");
 }
 

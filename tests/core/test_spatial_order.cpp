@@ -40,6 +40,11 @@ double history_size(const State& s) {
   for (size_t k = 0; k < s.nb.size(); ++k) h += norm(s.nb.hist[k].tangential);
   return h;
 }
+double rolling_size(const State& s) {
+  double h = 0;
+  for (const Vec3& r : s.nb.roll) h += norm(r);
+  return h;
+}
 
 struct Outcome {
   double deviation;        // m, after the steps that follow the relabelling
@@ -50,6 +55,7 @@ Outcome relabel_and_compare(const std::vector<uint32_t>& order, int before, int 
   auto a = test::small_packing(spec());
   a->run(before);
   EXPECT_GT(history_size(a->state()), 0.0);  // springs are loaded: the history matters
+  EXPECT_GT(rolling_size(a->state()), 0.0);
   auto b = std::make_unique<World>(a->model());
   b->state() = a->state();
   b->set_ready();
@@ -59,7 +65,9 @@ Outcome relabel_and_compare(const std::vector<uint32_t>& order, int before, int 
   permute_clumps(b->model(), b->state(), order);
   permute_clumps(c->model(), c->state(), order);
   for (auto& h : c->state().nb.hist) h = contact::History{};
+  for (auto& r : c->state().nb.roll) r = {};
   for (auto& h : c->state().wall_hist) h = contact::History{};
+  for (auto& r : c->state().wall_roll) r = {};
   a->run(after);
   b->run(after);
   c->run(after);
@@ -136,7 +144,7 @@ TEST(SpatialOrder, SpheresWallSlotsAndListFollowTheirClumps) {
   EXPECT_EQ(s.nb.j, before.nb.j);
   for (size_t k = 0; k < s.nb.size(); ++k) {
     ASSERT_EQ(s.nb.hist[k].tangential.x, before.nb.hist[k].tangential.x);
-    ASSERT_EQ(s.nb.hist[k].rolling.y, before.nb.hist[k].rolling.y);
+    ASSERT_EQ(s.nb.roll[k].y, before.nb.roll[k].y);
     ASSERT_EQ(s.nb.hist[k].bonded, before.nb.hist[k].bonded);
   }
 }

@@ -18,6 +18,7 @@ std::unique_ptr<World> stepped_packing() {
   test::PackingSpec spec;
   spec.seed = 5;
   spec.layers = 2;
+  spec.rolling = true;  // rolling springs too (stored apart since version 3)
   spec.shapes = {{{{0, 0, 0}, 10e-6}}, {{{-4e-6, 0, 0}, 8e-6}, {{5e-6, 1e-6, 0}, 7e-6}}};
   auto w = test::small_packing(spec);
   // the packing rattles: step until spheres touch the floor (wall slots in use, deterministic)
@@ -57,15 +58,25 @@ std::string version2(const State& s) {
   put_vec(out, s.vel); put_vec(out, s.angmom); put_vec(out, s.omega); put_vec(out, s.force); put_vec(out, s.torque);
   put_vec(out, s.sphere_clump); put_vec(out, s.sphere_radius); put_vec(out, s.sphere_pos); put_vec(out, s.sphere_offset);
   put_vec(out, s.sphere_force); put_vec(out, s.sphere_torque);
+  struct HistoryV2 {
+    Vec3 tangential, rolling;
+    uint32_t bonded;
+    float aux;
+  };
   struct Slot {
     uint32_t key;
-    contact::History hist;
+    HistoryV2 hist;
   };
-  static_assert(sizeof(Slot) == 64);
+  static_assert(sizeof(HistoryV2) == 56 && sizeof(Slot) == 64);
+  auto v2 = [](const contact::History& h, const std::vector<Vec3>& roll, size_t k) {
+    return HistoryV2{h.tangential, roll.empty() ? Vec3{} : roll[k], h.bonded, h.aux};
+  };
   std::vector<Slot> slots(s.wall_key.size());
-  for (size_t k = 0; k < slots.size(); ++k) slots[k] = {s.wall_key[k], s.wall_hist[k]};
+  for (size_t k = 0; k < slots.size(); ++k) slots[k] = {s.wall_key[k], v2(s.wall_hist[k], s.wall_roll, k)};
   put_vec(out, slots);
-  put_vec(out, s.nb.start); put_vec(out, s.nb.j); put_vec(out, s.nb.hist); put_vec(out, s.nb.f); put_vec(out, s.nb.tj);
+  std::vector<HistoryV2> hist(s.nb.hist.size());
+  for (size_t k = 0; k < hist.size(); ++k) hist[k] = v2(s.nb.hist[k], s.nb.roll, k);
+  put_vec(out, s.nb.start); put_vec(out, s.nb.j); put_vec(out, hist); put_vec(out, s.nb.f); put_vec(out, s.nb.tj);
   put_vec(out, s.nb.touching); put_vec(out, s.nb.rev_start); put_vec(out, s.nb.rev_k); put_vec(out, s.nb.ref_pos);
   const uint64_t sum = fnv64(out.data(), out.size());
   put_bytes(out, &sum, sizeof sum);
@@ -80,6 +91,10 @@ void expect_same(const State& a, const State& b) {
   ASSERT_EQ(a.nb.hist.size(), b.nb.hist.size());
   EXPECT_EQ(0, std::memcmp(a.nb.hist.data(), b.nb.hist.data(), a.nb.hist.size() * sizeof(contact::History)));
   EXPECT_EQ(a.nb.j, b.nb.j);
+  ASSERT_EQ(a.nb.roll.size(), b.nb.roll.size());
+  EXPECT_EQ(0, std::memcmp(a.nb.roll.data(), b.nb.roll.data(), a.nb.roll.size() * sizeof(Vec3)));
+  ASSERT_EQ(a.wall_roll.size(), b.wall_roll.size());
+  EXPECT_EQ(0, std::memcmp(a.wall_roll.data(), b.wall_roll.data(), a.wall_roll.size() * sizeof(Vec3)));
   EXPECT_EQ(a.nb.touching, b.nb.touching);
   EXPECT_EQ(a.sphere_force.size(), b.sphere_force.size());
 }
