@@ -29,7 +29,7 @@ struct BenchArgs {
   std::string cache_dir;
   bool no_cache = false;
   std::string export_lammps;
-  std::string order = "morton";
+  std::string order = "settled";
 };
 
 void log_stderr(const char* s) { std::fprintf(stderr, "%s\n", s); }
@@ -54,8 +54,8 @@ void add_bench(CLI::App& app) {
   cmd->add_option("--cache-dir", a->cache_dir, "settled-bed cache (default ~/.cache/spreadlab/bench)");
   cmd->add_flag("--no-cache", a->no_cache, "settle again, do not read or write the cache");
   cmd->add_option("--order", a->order,
-                  "memory order of the clumps while stepping: morton (a space-filling curve, as spreadlab runs) or "
-                  "settled (the bed's own, lattice-by-layers order)")
+                  "memory order of the clumps while stepping: settled (the bed's own, lattice-by-layers order, as "
+                  "spreadlab runs by default) or morton (a space-filling curve: run.spatial_order = true)")
       ->capture_default_str()
       ->check(CLI::IsMember({"morton", "settled"}));
   cmd->add_option("--export-lammps", a->export_lammps,

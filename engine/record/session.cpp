@@ -71,7 +71,7 @@ void SpreadingSession::begin_external(const nlohmann::json& bed_info) {
 void SpreadingSession::begin_lift() {
   State& st = world_->state();
   // before anything records a clump index (the flow recorder, heap_initial.csv): from here on a
-  // clump's index is its identity for the whole run
+  // clump's index is its identity for the whole run (off by default: docs/performance.md)
   if (scene_.flag("run.spatial_order")) sort_clumps_spatially(world_->model(), st);
   if (!out_dir_.empty()) write_file_atomic(join(out_dir_, "heap_initial.csv"), heap_csv(world_->model(), st));
   st.blade.target_z_edge = c_.gap;

@@ -94,8 +94,8 @@ const std::vector<KeySpec>& schema() {
       D("run.layer_length_over_D", 300, 1, 1e5, "length of layer laid behind the blade, in D"),
       D("run.analysis_length_over_D", 200, 1, 1e5, "the analysed window: the last part of the layer, in D"),
       I("run.threads", 0, 0, 1024, "OpenMP threads (0 = all cores)"),
-      B("run.spatial_order", true,
-        "relabel the clumps along a Morton curve when the bed is made (cache locality; changes only the forces' summation order, so the last bits)"),
+      B("run.spatial_order", false,
+        "relabel the clumps along a Morton curve when the bed is made (cache locality; changes only the forces' summation order, so the last bits). Off: with one clump type per clump the type lookups then scatter, and the paper-lite case ran 7 % slower (docs/performance.md)"),
       D("run.max_speed_over_U", 100, 2, 1e6, "a clump faster than this x U is a blow-up"),
       // --- output
       D("output.flow_window_over_t0", 0.01, 1e-4, 10, "sampling window of the mass flow through the gap, in t0 = D/U"),
