@@ -114,6 +114,12 @@ void add_bench(CLI::App& app) {
     j["list_entries_per_sphere"] = static_cast<double>(entries) / static_cast<double>(samples) / ns;
     j["neighbour_builds"] = s.nb.builds - builds0;
     j["bytes_per_sphere"] = bench::bytes_per_sphere(w);
+    {
+      const bench::MemoryBreakdown mb = bench::memory_breakdown(w);
+      j["bytes_per_sphere_by_group"] = {{"clumps", mb.clumps}, {"spheres", mb.spheres},
+                                        {"wall_contacts", mb.wall_contacts}, {"pair_list", mb.pair_list},
+                                        {"types", mb.types}};
+    }
     j["peak_rss_bytes_per_sphere"] = static_cast<double>(ru.ru_maxrss) * 1024.0 / ns;
     j["from_cache"] = bw.from_cache;
     j["settle_wall_seconds"] = bw.settle_wall_seconds;

@@ -254,19 +254,29 @@ BenchWorld make_bench_world(const std::string& name, const std::string& cache_di
   return out;
 }
 
-double bytes_per_sphere(const World& w) {
+MemoryBreakdown memory_breakdown(const World& w) {
   const State& s = w.state();
-  size_t b = 0;
-  auto add = [&](const auto& v) { b += v.capacity() * sizeof(v[0]); };
-  add(s.clump_type); add(s.clump_first_sphere); add(s.pos); add(s.quat); add(s.vel);
-  add(s.angmom); add(s.omega); add(s.force); add(s.torque);
-  add(s.sphere_clump); add(s.sphere_radius); add(s.sphere_pos); add(s.sphere_offset);
-  add(s.sphere_force); add(s.sphere_torque); add(s.wall_key); add(s.wall_hist); add(s.wall_roll);
-  add(s.nb.start); add(s.nb.j); add(s.nb.hist); add(s.nb.roll); add(s.nb.f); add(s.nb.tj);
-  add(s.nb.touching); add(s.nb.rev_start); add(s.nb.rev_k); add(s.nb.ref_pos);
+  MemoryBreakdown b;
+  auto cap = [](const auto& v) { return static_cast<double>(v.capacity() * sizeof(v[0])); };
+  b.clumps = cap(s.clump_type) + cap(s.clump_first_sphere) + cap(s.pos) + cap(s.quat) + cap(s.vel) +
+             cap(s.angmom) + cap(s.omega) + cap(s.force) + cap(s.torque);
+  b.spheres = cap(s.sphere_clump) + cap(s.sphere_radius) + cap(s.sphere_pos) + cap(s.sphere_offset) +
+              cap(s.sphere_force) + cap(s.sphere_torque) + cap(s.nb.start) + cap(s.nb.rev_start) + cap(s.nb.ref_pos);
+  b.wall_contacts = cap(s.walls.block) + cap(s.walls.key) + cap(s.walls.hist) + cap(s.walls.roll) +
+                    cap(s.walls.free_blocks);
+  b.pair_list = cap(s.nb.j) + cap(s.nb.hist) + cap(s.nb.roll) + cap(s.nb.f) + cap(s.nb.tj) +
+                cap(s.nb.touching) + cap(s.nb.rev_k);
   for (const auto& t : w.model().types)
-    b += sizeof(t) + t.shape.centres.capacity() * sizeof(Vec3) + t.shape.radii.capacity() * sizeof(double);
-  return s.n_spheres() ? static_cast<double>(b) / static_cast<double>(s.n_spheres()) : 0.0;
+    b.types += static_cast<double>(sizeof(t) + t.shape.centres.capacity() * sizeof(Vec3) +
+                                   t.shape.radii.capacity() * sizeof(double));
+  const double ns = static_cast<double>(std::max<size_t>(s.n_spheres(), 1));
+  b.clumps /= ns; b.spheres /= ns; b.wall_contacts /= ns; b.pair_list /= ns; b.types /= ns;
+  return b;
+}
+
+double bytes_per_sphere(const World& w) {
+  const MemoryBreakdown b = memory_breakdown(w);
+  return w.state().n_spheres() ? b.total() : 0.0;
 }
 
 std::string lammps_data(const World& w, bool molecular) {

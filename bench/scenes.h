@@ -41,6 +41,16 @@ std::string default_cache_dir();
 
 // Bytes of State (array capacities incl. the neighbour list and contact history) plus the
 // Model's clump types, per sphere.
+// Bytes per sphere of the State's arrays (capacities) and the clump types, by group.
+struct MemoryBreakdown {
+  double clumps = 0;         // per-clump arrays (pose, velocities, forces)
+  double spheres = 0;        // per-sphere arrays incl. the list's row starts and reference positions
+  double wall_contacts = 0;  // wall-contact keys, histories and rolling springs
+  double pair_list = 0;      // per-entry arrays of the neighbour list (partner, history, forces)
+  double types = 0;          // Model::types (shape templates)
+  double total() const { return clumps + spheres + wall_contacts + pair_list + types; }
+};
+MemoryBreakdown memory_breakdown(const World& w);
 double bytes_per_sphere(const World& w);
 
 // Writes the system as a LAMMPS data file (atom_style sphere, or hybrid sphere molecular for

@@ -45,7 +45,7 @@ struct Geom {
 
 // Per-contact history, kept across steps and neighbour rebuilds; zeroed when a contact ends.
 // The rolling spring (N m, the elastic rolling torque on i of the type C model) is not in it:
-// it is stored apart (NeighbourList::roll, State::wall_roll) and only when the law has a
+// it is stored apart (NeighbourList::roll, State::walls.roll) and only when the law has a
 // rolling model (as LAMMPS sizes a pair's history by its sub-models), so that the paper's case
 // (no rolling resistance) neither stores nor streams 24 bytes per entry that stay zero.
 struct History {

@@ -89,17 +89,39 @@ void pair_row(const Model& m, State& s, size_t i, double width, const Eval& eval
   s.sphere_torque[i] = Ti;
 }
 
-// Wall contacts of sphere i, added to its force and torque; slots not hit are freed.
+// Wall contacts of sphere i, added to its force and torque; slots not hit are freed. A sphere
+// that owns no block works on `scratch` (its slots clear, as a block's are before a first
+// contact). Returns what the sphere's ownership should become: Keep, Take (scratch holds slots
+// in use: a block is to be handed to it) or Release (its block's last slot was freed).
+enum class WallOwnership { Keep, Take, Release };
+
 template <class Eval>
-void wall_sphere(const Model& m, State& s, size_t i, Vec3& F, Vec3& T, const Eval& eval) {
-  uint32_t* keys = &s.wall_key[i * kWallSlots];
-  contact::History* hists = &s.wall_hist[i * kWallSlots];
-  Vec3* springs = s.wall_roll.empty() ? nullptr : &s.wall_roll[i * kWallSlots];
+WallOwnership wall_sphere(const Model& m, State& s, size_t i, Vec3& F, Vec3& T, const Eval& eval,
+                          WallSlotSet& scratch_set) {
+  WallSlots& ws = s.walls;
+  const bool owned = ws.block[i] != 0;
+  uint32_t* keys = nullptr;
+  contact::History* hists = nullptr;
+  Vec3* springs = nullptr;
+  if (owned) {
+    const size_t at = size_t(ws.block[i] - 1) * kWallSlots;
+    keys = &ws.key[at];
+    hists = &ws.hist[at];
+    if (ws.rolling) springs = &ws.roll[at];
+  }
+  bool touched = false;  // the first hit of a sphere without a block sets up its scratch slots
   bool seen[kWallSlots] = {};
   const int c = s.sphere_clump[i];
   const ClumpType& ty = m.types[static_cast<size_t>(s.clump_type[c])];
   const double r = s.sphere_radius[i];
   for_wall_hits(m, s.blade, s.sphere_pos[i], r, m.interaction_range, [&](const WallHit& w) {
+    if (!keys && !touched) {
+      touched = true;
+      scratch_set.clear();
+      keys = scratch_set.key;
+      hists = scratch_set.hist;
+      if (ws.rolling) springs = scratch_set.roll;
+    }
     int slot = -1, free_slot = -1;
     for (int q = 0; q < kWallSlots; ++q) {
       if (keys[q] == w.key) slot = q;
@@ -138,15 +160,22 @@ void wall_sphere(const Model& m, State& s, size_t i, Vec3& F, Vec3& T, const Eva
       seen[used] = true;
     }
   });
-  for (int q = 0; q < kWallSlots; ++q)
+  if (!keys) return WallOwnership::Keep;  // no block, no wall near
+  bool any = false;
+  for (int q = 0; q < kWallSlots; ++q) {
     if (!seen[q] && keys[q] != 0) {
       keys[q] = 0;
       hists[q] = contact::History{};
       if (springs) springs[q] = {};
     }
+    any = any || keys[q] != 0;
+  }
+  if (owned) return any ? WallOwnership::Keep : WallOwnership::Release;
+  return any ? WallOwnership::Take : WallOwnership::Keep;
 }
 
-// Every thread of the team calls this: rows (dynamic), barrier, gather (static).
+// Every thread of the team calls this: rows (dynamic), barrier, gather (static), then the
+// changes of wall-slot ownership collected and applied by one thread.
 template <class Eval>
 void contacts_team(const Model& m, State& s, const Eval& eval) {
   const size_t n = s.n_spheres();
@@ -156,7 +185,10 @@ void contacts_team(const Model& m, State& s, const Eval& eval) {
   for (size_t i = 0; i < n; ++i) pair_row(m, s, i, width, eval);
   // gather: row entries (summed in pair_row, sphere is i) then transposed entries (sphere is
   // j), then walls: a fixed order whatever the thread count
-#pragma omp for schedule(static)
+  WallSlotSet scratch;
+  std::vector<WallSlots::NewOwner> take;
+  std::vector<uint32_t> release;
+#pragma omp for schedule(static) nowait
   for (size_t i = 0; i < n; ++i) {
     Vec3 F = s.sphere_force[i], T = s.sphere_torque[i];
     for (uint32_t q = nb.rev_start[i]; q < nb.rev_start[i + 1]; ++q) {
@@ -165,10 +197,26 @@ void contacts_team(const Model& m, State& s, const Eval& eval) {
       F -= nb.f[k];
       T += nb.tj[k];
     }
-    wall_sphere(m, s, i, F, T, eval);
+    switch (wall_sphere(m, s, i, F, T, eval, scratch)) {
+      case WallOwnership::Keep: break;
+      case WallOwnership::Take: take.push_back({static_cast<uint32_t>(i), scratch}); break;
+      case WallOwnership::Release: release.push_back(static_cast<uint32_t>(i)); break;
+    }
     s.sphere_force[i] = F;
     s.sphere_torque[i] = T;
   }
+  // a sphere reads only its own block, so the pool may change only once every sphere is done
+  WallSlots& ws = s.walls;
+  if (!take.empty() || !release.empty()) {
+#pragma omp critical(spreadlab_wall_slots)
+    {
+      ws.pending_new.insert(ws.pending_new.end(), take.begin(), take.end());
+      ws.pending_release.insert(ws.pending_release.end(), release.begin(), release.end());
+    }
+  }
+#pragma omp barrier
+#pragma omp single
+  ws.apply_pending();  // sorts by sphere: the pool's layout does not depend on the threads
 }
 
 }  // namespace

@@ -9,7 +9,7 @@ namespace spreadlab {
 struct Model;
 struct State;
 
-// Writes nb.f/tj/touching/hist, sphere_force, sphere_torque, wall_key/wall_hist. Called inside a
+// Writes nb.f/tj/touching/hist, sphere_force, sphere_torque, walls. Called inside a
 // parallel region, the team shares the work (every thread must call it); outside, it opens one.
 void compute_contacts(const Model& model, State& state);
 // Writes force (incl. gravity and body forces) and torque of every clump from its spheres.

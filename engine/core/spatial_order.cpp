@@ -153,14 +153,7 @@ void permute_clumps(const Model&, State& s, const std::vector<uint32_t>& order) 
   gather(s.sphere_torque, sfrom);
   for (size_t k = 0; k < nc; ++k)
     for (int q = s.clump_first_sphere[k]; q < s.clump_first_sphere[k + 1]; ++q) s.sphere_clump[static_cast<size_t>(q)] = static_cast<int>(k);
-  {
-    std::vector<uint32_t> from(ns * kWallSlots);
-    for (size_t q = 0; q < ns; ++q)
-      for (int slot = 0; slot < kWallSlots; ++slot) from[q * kWallSlots + slot] = static_cast<uint32_t>(sfrom[q] * kWallSlots + slot);
-    gather(s.wall_key, from);
-    gather(s.wall_hist, from);
-    if (s.wall_roll.size() == from.size()) gather(s.wall_roll, from);
-  }
+  gather(s.walls.block, sfrom);  // a block follows its sphere; the pool stays as it is
   permute_list(s.nb, smap);
 }
 

@@ -11,6 +11,7 @@
 #include "engine/contact/law.h"
 #include "engine/core/neighbours.h"
 #include "engine/core/vec3.h"
+#include "engine/core/wall_slots.h"
 
 namespace spreadlab {
 
@@ -22,12 +23,6 @@ struct BladeState {          // written by move_geometry (and by commands betwee
   double lift_speed = 0.08;  // m/s, vertical speed while moving to target_z_edge
   double vz = 0;             // m/s, current vertical velocity (for contact kinematics)
 };
-
-// Wall contacts of a sphere: a few slots keyed by wall (and cylinder index). Keys and
-// histories are separate arrays: the force stage reads every sphere's keys each step (to free
-// the slots no longer hit) but a history only where a wall touches, so the keys of a sphere
-// share a quarter of a cache line instead of spanning four.
-inline constexpr int kWallSlots = 4;
 
 struct State {
   double time = 0;           // s, simulated time (integrate)
@@ -51,12 +46,8 @@ struct State {
   std::vector<Vec3> sphere_offset;      // m, centre - clump centre of mass (update_spheres)
   std::vector<Vec3> sphere_force;       // N, contact force (compute_contacts)
   std::vector<Vec3> sphere_torque;      // N m, contact torque about the sphere centre (compute_contacts)
-  std::vector<uint32_t> wall_key;       // n_spheres * kWallSlots: 0 = free slot, else
-                                        // (wall id << 24 | sub index) + 1 (compute_contacts)
-  std::vector<contact::History> wall_hist;  // n_spheres * kWallSlots: contact history of each
-                                        // used slot; a free slot's is clear (compute_contacts)
-  std::vector<Vec3> wall_roll;          // N m, n_spheres * kWallSlots rolling springs; empty
-                                        // when the law has no rolling model (compute_contacts)
+  WallSlots walls;                      // wall contacts, a block of slots per sphere that
+                                        // touches a wall (compute_contacts; wall_slots.h)
 
   // --- sphere-sphere contacts: Verlet list with history (update_neighbours, compute_contacts)
   NeighbourList nb;

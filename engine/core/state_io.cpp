@@ -1,6 +1,7 @@
 #include "engine/core/state_io.h"
 
 #include <cstring>
+#include <stdexcept>
 #include <type_traits>
 
 #include "engine/core/state.h"
@@ -10,9 +11,10 @@ namespace spreadlab {
 
 namespace {
 constexpr char kMagic[8] = {'S', 'P', 'L', 'S', 'T', 'A', 'T', 'E'};
-constexpr uint32_t kVersion = 3;  // 2: no per-entry torque on i (nb.ti); 3: wall keys,
+constexpr uint32_t kVersion = 4;  // 2: no per-entry torque on i (nb.ti); 3: wall keys,
                                   // histories and rolling springs in separate arrays, the
-                                  // springs only where the law has a rolling model
+                                  // springs only where the law has a rolling model; 4: wall
+                                  // slots only for the spheres that touch a wall (WallSlots)
 
 // A contact history and a wall slot as versions 1 and 2 stored them (56 and 64 bytes)
 struct HistoryV2 {
@@ -64,21 +66,30 @@ void each_array(Io&& io, auto& s, uint32_t version = kVersion) {
   io(s.sphere_clump); io(s.sphere_radius); io(s.sphere_pos); io(s.sphere_offset);
   io(s.sphere_force); io(s.sphere_torque);
   constexpr bool reading = !std::is_const_v<std::remove_reference_t<decltype(s)>>;
-  if (version <= 2) {
-    std::vector<WallSlotV2> slots;
-    io(slots);
-    if constexpr (reading) {
-      s.wall_key.resize(slots.size());
-      s.wall_hist.resize(slots.size());
-      s.wall_roll.resize(slots.size());
-      for (size_t k = 0; k < slots.size(); ++k) {
-        s.wall_key[k] = slots[k].key;
-        s.wall_hist[k] = from_v2(slots[k].hist);
-        s.wall_roll[k] = slots[k].hist.rolling;
+  if (version <= 3) {  // every sphere's slots (read only)
+    std::vector<uint32_t> keys;
+    std::vector<contact::History> hists;
+    std::vector<Vec3> rolls;
+    if (version <= 2) {
+      std::vector<WallSlotV2> slots;
+      io(slots);
+      for (const WallSlotV2& w : slots) {
+        keys.push_back(w.key);
+        hists.push_back(from_v2(w.hist));
+        rolls.push_back(w.hist.rolling);
       }
+    } else {
+      io(keys); io(hists); io(rolls);
+    }
+    if constexpr (reading) {
+      if (keys.size() != s.sphere_pos.size() * kWallSlots || hists.size() != keys.size() ||
+          (!rolls.empty() && rolls.size() != keys.size()))
+        throw std::length_error("wall slots");
+      s.walls = WallSlots::from_dense(s.sphere_pos.size(), keys, hists, rolls);
     }
   } else {
-    io(s.wall_key); io(s.wall_hist); io(s.wall_roll);
+    io(s.walls.block); io(s.walls.key); io(s.walls.hist); io(s.walls.roll); io(s.walls.free_blocks);
+    if constexpr (reading) s.walls.rolling = !s.walls.roll.empty();
   }
   io(s.nb.start); io(s.nb.j);
   if (version <= 2) {
@@ -159,16 +170,19 @@ void read_state(const std::string& in, size_t& pos, State& s, const std::string&
   uint8_t valid = 0;
   get(in, pos, valid, origin);
   s.nb.valid = valid != 0;
-  each_array([&](auto& v) { get_vec(in, pos, v, origin); }, s, version);
+  try {
+    each_array([&](auto& v) { get_vec(in, pos, v, origin); }, s, version);
+  } catch (const std::length_error&) {
+    throw InputError(origin + ": inconsistent state sizes (wall slots)");
+  }
   const uint64_t want = fnv64(in.data() + begin, pos - begin);
   uint64_t got = 0;
   get(in, pos, got, origin);
   if (got != want) throw InputError(origin + ": state checksum mismatch (corrupt file)");
   if (s.pos.size() != nc || s.sphere_pos.size() != ns || s.clump_first_sphere.size() != nc + 1 ||
-      s.wall_key.size() != ns * kWallSlots || s.wall_hist.size() != ns * kWallSlots ||
-      (!s.wall_roll.empty() && s.wall_roll.size() != ns * kWallSlots) ||
       (!s.nb.roll.empty() && s.nb.roll.size() != s.nb.hist.size()))
     throw InputError(origin + ": inconsistent state sizes");
+  if (const char* why = s.walls.check(ns); *why) throw InputError(origin + ": " + why);
 }
 
 }  // namespace spreadlab

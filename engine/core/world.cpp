@@ -41,11 +41,7 @@ int World::add_clump(int type, const Vec3& pos, const Quat& q, const Vec3& vel, 
     s.sphere_pos.push_back(pos + off);
     s.sphere_force.push_back({});
     s.sphere_torque.push_back({});
-    for (int w = 0; w < kWallSlots; ++w) {
-      s.wall_key.push_back(0);
-      s.wall_hist.push_back({});
-      if (model_.law.rolling) s.wall_roll.push_back({});
-    }
+    s.walls.block.push_back(0);  // no wall contact yet
   }
   s.clump_first_sphere.push_back(static_cast<int>(s.n_spheres()));
   // the new spheres are appended: the neighbour list stays valid for the old ones (and keeps
@@ -63,16 +59,13 @@ void World::prepare() {
   const std::vector<contact::History> hist = state_.nb.hist;
   const std::vector<uint8_t> touching = state_.nb.touching;
   size_rolling_springs(model_, state_);
-  const std::vector<uint32_t> wall_key = state_.wall_key;
-  const std::vector<contact::History> wall_hist = state_.wall_hist;
-  const std::vector<Vec3> roll = state_.nb.roll, wall_roll = state_.wall_roll;
+  const WallSlots walls = state_.walls;
+  const std::vector<Vec3> roll = state_.nb.roll;
   compute_contacts(model_, state_);
   state_.nb.hist = hist;
   state_.nb.touching = touching;
-  state_.wall_key = wall_key;
-  state_.wall_hist = wall_hist;
+  state_.walls = walls;
   state_.nb.roll = roll;
-  state_.wall_roll = wall_roll;
   reduce_to_clumps(model_, state_);
   ready_ = true;
 }
@@ -135,14 +128,15 @@ void World::step() {
 void size_rolling_springs(const Model& m, State& s) {
   // a state made or loaded under a law without rolling gets clear springs; one with springs
   // stepped by a law without rolling drops them (they would stay zero)
-  const size_t entries = m.law.rolling ? s.nb.size() : 0, walls = m.law.rolling ? s.wall_key.size() : 0;
+  const size_t entries = m.law.rolling ? s.nb.size() : 0, walls = m.law.rolling ? s.walls.key.size() : 0;
   auto fit = [](std::vector<Vec3>& v, size_t n) {
     if (v.size() == n) return;
     if (n == 0) std::vector<Vec3>().swap(v);  // release the memory too (a v2 file had springs)
     else v.assign(n, {});
   };
   fit(s.nb.roll, entries);
-  fit(s.wall_roll, walls);
+  s.walls.rolling = m.law.rolling != nullptr;
+  fit(s.walls.roll, walls);
 }
 
 void World::run(int64_t steps) {

@@ -234,9 +234,7 @@ BedInfo make_bed(const Scene& s, const CaseParams& c, World& world, const BedOpt
     st.angmom = soft.state().angmom;
     st.omega = soft.state().omega;
     st.nb = NeighbourList{};
-    std::fill(st.wall_key.begin(), st.wall_key.end(), 0u);
-    std::fill(st.wall_hist.begin(), st.wall_hist.end(), contact::History{});
-    std::fill(st.wall_roll.begin(), st.wall_roll.end(), Vec3{});
+    st.walls.clear();
     world.invalidate();
     clock.phase = 1;
     clock.t_begin = st.time;

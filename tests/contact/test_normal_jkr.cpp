@@ -252,7 +252,7 @@ bool rebounds(double v, double* v_out = nullptr) {
   // steps are ~15 oscillations of a stuck sphere (a rebound at 1.15 v_s takes ~2000 steps)
   for (int k = 0; k < 400000 && bonded_steps < 20000; ++k) {
     w.step();
-    const bool bonded = w.state().wall_key[0] != 0;
+    const bool bonded = w.state().walls.key_of(0, 0) != 0;
     if (bonded) {
       touched = true;
       ++bonded_steps;

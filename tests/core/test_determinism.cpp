@@ -1,7 +1,7 @@
 // Determinism (engine/core/forces.cpp's per-pair slots and fixed-order gather, hash.cpp): a
 // small random packing of spheres and two-sphere clumps settling under gravity with JKR and
 // friction gives the same state_hash with 1 and 2 OpenMP threads (really split: the parallel
-// threshold is set to 0) and in two runs.
+// threshold is set to 0) and in two runs, and the same wall-slot pool layout.
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -18,6 +18,8 @@ namespace {
 struct Packing {
   uint64_t hash;
   size_t touching;  // sphere-sphere contact-steps over the run
+  size_t wall_owners;  // sphere-steps with a wall-slot block over the run
+  std::vector<uint32_t> wall_block, wall_key, wall_free;  // the pool's layout at the end
 };
 
 Packing settle(int threads, int steps) {
@@ -30,13 +32,15 @@ Packing settle(int threads, int steps) {
   spec.shapes = {{{{0, 0, 0}, 10e-6}}, {{{0, 0, 0}, 7e-6}}, {{{-4e-6, 0, 0}, 8e-6}, {{5e-6, 1e-6, 0}, 7e-6}}};
   const std::unique_ptr<World> packing = test::small_packing(spec);
   World& w = *packing;
-  size_t touching = 0;
+  size_t touching = 0, owners = 0;
   for (int k = 0; k < steps; ++k) {
     w.step();
     for (uint8_t t : w.state().nb.touching) touching += t;
+    for (uint32_t b : w.state().walls.block) owners += b != 0;
   }
   omp_set_num_threads(1);
-  return {state_hash(w.state()), touching};
+  return {state_hash(w.state()), touching, owners, w.state().walls.block, w.state().walls.key,
+          w.state().walls.free_blocks};
 }
 
 TEST(Determinism, SettlingJkrPackingHasTheSameStateHashFor1And2ThreadsAndTwoRuns) {
@@ -44,12 +48,19 @@ TEST(Determinism, SettlingJkrPackingHasTheSameStateHashFor1And2ThreadsAndTwoRuns
   const Packing one = settle(1, steps);
   const Packing two = settle(2, steps);
   const Packing again = settle(1, steps);
-  std::printf("determinism: hash 1 thread %s, 2 threads %s, rerun %s; %zu contacts\n",
+  std::printf("determinism: hash 1 thread %s, 2 threads %s, rerun %s; %zu contacts, %zu wall-slot owners (sphere-steps)\n",
               hash_hex(one.hash).c_str(), hash_hex(two.hash).c_str(), hash_hex(again.hash).c_str(),
-              one.touching);
+              one.touching, one.wall_owners);
   EXPECT_GT(one.touching, 5000u);  // the packing is in contact (the check means something)
   EXPECT_EQ(one.hash, two.hash);
   EXPECT_EQ(one.hash, again.hash);
+  // the wall-slot pool is handed out in sphere order, so its layout does not depend on the
+  // threads either (a checkpoint written with 2 threads is the one written with 1)
+  EXPECT_GT(one.wall_owners, 100u);  // spheres hit the floor and side walls: blocks come and go
+  EXPECT_EQ(one.wall_owners, two.wall_owners);
+  EXPECT_EQ(one.wall_block, two.wall_block);
+  EXPECT_EQ(one.wall_key, two.wall_key);
+  EXPECT_EQ(one.wall_free, two.wall_free);
 }
 
 TEST(Determinism, HashHexIs16LowercaseDigits) {

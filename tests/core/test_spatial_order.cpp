@@ -66,8 +66,8 @@ Outcome relabel_and_compare(const std::vector<uint32_t>& order, int before, int 
   permute_clumps(c->model(), c->state(), order);
   for (auto& h : c->state().nb.hist) h = contact::History{};
   for (auto& r : c->state().nb.roll) r = {};
-  for (auto& h : c->state().wall_hist) h = contact::History{};
-  for (auto& r : c->state().wall_roll) r = {};
+  for (auto& h : c->state().walls.hist) h = contact::History{};
+  for (auto& r : c->state().walls.roll) r = {};
   a->run(after);
   b->run(after);
   c->run(after);
@@ -107,6 +107,12 @@ TEST(SpatialOrder, SpheresWallSlotsAndListFollowTheirClumps) {
   State s = before;
   permute_clumps(w->model(), s, order);
   size_t wall_hist = 0;
+  std::vector<uint32_t> kb, ks;
+  std::vector<contact::History> hb, hs;
+  std::vector<Vec3> rb, rs;
+  before.walls.to_dense(kb, hb, rb);
+  s.walls.to_dense(ks, hs, rs);
+  EXPECT_STREQ(s.walls.check(s.n_spheres()), "");
   for (size_t k = 0; k < n; ++k) {
     const uint32_t c = order[k];
     ASSERT_EQ(s.clump_type[k], before.clump_type[c]);
@@ -117,9 +123,9 @@ TEST(SpatialOrder, SpheresWallSlotsAndListFollowTheirClumps) {
       ASSERT_EQ(s.sphere_pos[sn].x, before.sphere_pos[so].x);
       ASSERT_EQ(s.sphere_force[sn].z, before.sphere_force[so].z);
       for (int slot = 0; slot < kWallSlots; ++slot) {
-        ASSERT_EQ(s.wall_key[sn * kWallSlots + slot], before.wall_key[so * kWallSlots + slot]);
-        ASSERT_EQ(s.wall_hist[sn * kWallSlots + slot].tangential.x, before.wall_hist[so * kWallSlots + slot].tangential.x);
-        wall_hist += s.wall_key[sn * kWallSlots + slot] != 0;
+        ASSERT_EQ(ks[sn * kWallSlots + slot], kb[so * kWallSlots + slot]);
+        ASSERT_EQ(hs[sn * kWallSlots + slot].tangential.x, hb[so * kWallSlots + slot].tangential.x);
+        wall_hist += ks[sn * kWallSlots + slot] != 0;
       }
     }
   }

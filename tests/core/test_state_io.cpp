@@ -1,6 +1,7 @@
 // State files (engine/core/state_io.cpp): a round trip is bit-identical, every array included,
-// and a version-2 file (wall slots as one array of {key, history}, as the bed caches and
-// checkpoints of earlier versions hold them) reads into the same state.
+// and files of versions 2 (wall slots as one array of {key, history}) and 3 (every sphere's
+// slots in three arrays), as the bed caches and checkpoints of earlier versions hold them, read
+// into the same state, which steps on exactly as the original.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -22,11 +23,7 @@ std::unique_ptr<World> stepped_packing() {
   spec.shapes = {{{{0, 0, 0}, 10e-6}}, {{{-4e-6, 0, 0}, 8e-6}, {{5e-6, 1e-6, 0}, 7e-6}}};
   auto w = test::small_packing(spec);
   // the packing rattles: step until spheres touch the floor (wall slots in use, deterministic)
-  auto used = [&] {
-    size_t u = 0;
-    for (uint32_t k : w->state().wall_key) u += k != 0;
-    return u;
-  };
+  auto used = [&] { return w->state().walls.slots_in_use(); };
   w->run(1000);
   for (int k = 0; k < 100 && used() < 2; ++k) w->run(50);
   return w;
@@ -39,10 +36,9 @@ void put_vec(std::string& out, const std::vector<T>& v) {
   put_bytes(out, v.data(), n * sizeof(T));
 }
 
-// The version-2 layout, written field by field as that version did.
-std::string version2(const State& s) {
+// The layout of version 2 or 3, written field by field as those versions did.
+std::string old_version(const State& s, uint32_t version) {
   std::string out;
-  const uint32_t version = 2;
   const uint64_t nc = s.n_clumps(), ns = s.n_spheres();
   const uint8_t valid = s.nb.valid;
   put_bytes(out, "SPLSTATE", 8);
@@ -71,30 +67,56 @@ std::string version2(const State& s) {
   auto v2 = [](const contact::History& h, const std::vector<Vec3>& roll, size_t k) {
     return HistoryV2{h.tangential, roll.empty() ? Vec3{} : roll[k], h.bonded, h.aux};
   };
-  std::vector<Slot> slots(s.wall_key.size());
-  for (size_t k = 0; k < slots.size(); ++k) slots[k] = {s.wall_key[k], v2(s.wall_hist[k], s.wall_roll, k)};
-  put_vec(out, slots);
-  std::vector<HistoryV2> hist(s.nb.hist.size());
-  for (size_t k = 0; k < hist.size(); ++k) hist[k] = v2(s.nb.hist[k], s.nb.roll, k);
-  put_vec(out, s.nb.start); put_vec(out, s.nb.j); put_vec(out, hist); put_vec(out, s.nb.f); put_vec(out, s.nb.tj);
+  std::vector<uint32_t> keys;
+  std::vector<contact::History> hists;
+  std::vector<Vec3> rolls;
+  s.walls.to_dense(keys, hists, rolls);
+  if (version == 2) {
+    std::vector<Slot> slots(keys.size());
+    for (size_t k = 0; k < slots.size(); ++k) slots[k] = {keys[k], v2(hists[k], rolls, k)};
+    put_vec(out, slots);
+  } else {
+    put_vec(out, keys); put_vec(out, hists); put_vec(out, rolls);
+  }
+  put_vec(out, s.nb.start); put_vec(out, s.nb.j);
+  if (version == 2) {
+    std::vector<HistoryV2> hist(s.nb.hist.size());
+    for (size_t k = 0; k < hist.size(); ++k) hist[k] = v2(s.nb.hist[k], s.nb.roll, k);
+    put_vec(out, hist);
+  } else {
+    put_vec(out, s.nb.hist); put_vec(out, s.nb.roll);
+  }
+  put_vec(out, s.nb.f); put_vec(out, s.nb.tj);
   put_vec(out, s.nb.touching); put_vec(out, s.nb.rev_start); put_vec(out, s.nb.rev_k); put_vec(out, s.nb.ref_pos);
   const uint64_t sum = fnv64(out.data(), out.size());
   put_bytes(out, &sum, sizeof sum);
   return out;
 }
 
-void expect_same(const State& a, const State& b) {
+// the same content; same_layout: the wall-slot pool too, block for block
+void expect_same(const State& a, const State& b, bool same_layout) {
   EXPECT_EQ(state_hash(a), state_hash(b));
-  EXPECT_EQ(a.wall_key, b.wall_key);
-  ASSERT_EQ(a.wall_hist.size(), b.wall_hist.size());
-  EXPECT_EQ(0, std::memcmp(a.wall_hist.data(), b.wall_hist.data(), a.wall_hist.size() * sizeof(contact::History)));
+  std::vector<uint32_t> ka, kb;
+  std::vector<contact::History> ha, hb;
+  std::vector<Vec3> ra, rb;
+  a.walls.to_dense(ka, ha, ra);
+  b.walls.to_dense(kb, hb, rb);
+  EXPECT_EQ(ka, kb);
+  ASSERT_EQ(ha.size(), hb.size());
+  EXPECT_EQ(0, std::memcmp(ha.data(), hb.data(), ha.size() * sizeof(contact::History)));
+  ASSERT_EQ(ra.size(), rb.size());
+  EXPECT_EQ(0, std::memcmp(ra.data(), rb.data(), ra.size() * sizeof(Vec3)));
+  if (same_layout) {
+    EXPECT_EQ(a.walls.block, b.walls.block);
+    EXPECT_EQ(a.walls.key, b.walls.key);
+    EXPECT_EQ(a.walls.free_blocks, b.walls.free_blocks);
+  }
+  EXPECT_STREQ(b.walls.check(b.n_spheres()), "");
   ASSERT_EQ(a.nb.hist.size(), b.nb.hist.size());
   EXPECT_EQ(0, std::memcmp(a.nb.hist.data(), b.nb.hist.data(), a.nb.hist.size() * sizeof(contact::History)));
   EXPECT_EQ(a.nb.j, b.nb.j);
   ASSERT_EQ(a.nb.roll.size(), b.nb.roll.size());
   EXPECT_EQ(0, std::memcmp(a.nb.roll.data(), b.nb.roll.data(), a.nb.roll.size() * sizeof(Vec3)));
-  ASSERT_EQ(a.wall_roll.size(), b.wall_roll.size());
-  EXPECT_EQ(0, std::memcmp(a.wall_roll.data(), b.wall_roll.data(), a.wall_roll.size() * sizeof(Vec3)));
   EXPECT_EQ(a.nb.touching, b.nb.touching);
   EXPECT_EQ(a.sphere_force.size(), b.sphere_force.size());
 }
@@ -102,25 +124,27 @@ void expect_same(const State& a, const State& b) {
 TEST(StateIo, RoundTripIsBitIdenticalWithWallSlotsInUse) {
   auto w = stepped_packing();
   const State& s = w->state();
-  size_t used = 0;
-  for (uint32_t k : s.wall_key) used += k != 0;
-  EXPECT_GE(used, 2u);
+  EXPECT_GE(s.walls.slots_in_use(), 2u);
+  EXPECT_LT(s.walls.n_blocks(), s.n_spheres());  // only spheres at a wall own slots
   std::string data;
   write_state(s, data);
   State back;
   size_t pos = 0;
   read_state(data, pos, back, "mem");
   EXPECT_EQ(pos, data.size());
-  expect_same(s, back);
+  expect_same(s, back, true);
 }
 
-TEST(StateIo, Version2FileReadsIntoTheSameState) {
+class OldVersion : public ::testing::TestWithParam<uint32_t> {};
+
+TEST_P(OldVersion, FileReadsIntoTheSameState) {
   auto w = stepped_packing();
-  const std::string data = version2(w->state());
+  const std::string data = old_version(w->state(), GetParam());
   State back;
   size_t pos = 0;
-  read_state(data, pos, back, "v2.state");
-  expect_same(w->state(), back);
+  read_state(data, pos, back, "old.state");
+  EXPECT_EQ(pos, data.size());
+  expect_same(w->state(), back, false);
   // and it steps on exactly as the original does
   World again(w->model());
   again.state() = back;
@@ -129,6 +153,8 @@ TEST(StateIo, Version2FileReadsIntoTheSameState) {
   again.run(200);
   EXPECT_EQ(state_hash(w->state()), state_hash(again.state()));
 }
+
+INSTANTIATE_TEST_SUITE_P(StateIo, OldVersion, ::testing::Values(2u, 3u));
 
 TEST(StateIo, CorruptOrFutureFilesAreClearErrors) {
   auto w = stepped_packing();

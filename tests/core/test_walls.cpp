@@ -103,7 +103,7 @@ TEST(Walls, SphereOnCylinderFlankRollsIntoTheGroove) {
   const double k = (p.x - 0.5 * kPitch) / kPitch;  // grooves at half-integer pitch
   EXPECT_NEAR(k, 5.0, 0.05);  // the groove between cylinders 5 and 6
   EXPECT_LT(p.z, 0.2 * r);
-  EXPECT_NE(w.state().wall_key[0], 0u);
+  EXPECT_NE(w.state().walls.key_of(0, 0), 0u);
 }
 
 // The blade pushes a row of spheres lying on a floor (plane z = 0, friction 0.5), its lower edge
