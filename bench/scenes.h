@@ -39,8 +39,6 @@ BenchWorld make_bench_world(const std::string& name, const std::string& cache_di
 // ~/.cache/spreadlab/bench.
 std::string default_cache_dir();
 
-// Bytes of State (array capacities incl. the neighbour list and contact history) plus the
-// Model's clump types, per sphere.
 // Bytes per sphere of the State's arrays (capacities) and the clump types, by group.
 struct MemoryBreakdown {
   double clumps = 0;         // per-clump arrays (pose, velocities, forces)
@@ -51,6 +49,8 @@ struct MemoryBreakdown {
   double total() const { return clumps + spheres + wall_contacts + pair_list + types; }
 };
 MemoryBreakdown memory_breakdown(const World& w);
+// Their sum: bytes of State (array capacities incl. the neighbour list and contact history)
+// plus the Model's clump types, per sphere.
 double bytes_per_sphere(const World& w);
 
 // Writes the system as a LAMMPS data file (atom_style sphere, or hybrid sphere molecular for

@@ -117,7 +117,7 @@ WallOwnership wall_sphere(const Model& m, State& s, size_t i, Vec3& F, Vec3& T, 
   for_wall_hits(m, s.blade, s.sphere_pos[i], r, m.interaction_range, [&](const WallHit& w) {
     if (!keys && !touched) {
       touched = true;
-      scratch_set.clear();
+      scratch_set.clear();  // (not `= WallSlotSet{}`: that trips an internal error of GCC 12 here)
       keys = scratch_set.key;
       hists = scratch_set.hist;
       if (ws.rolling) springs = scratch_set.roll;
@@ -214,8 +214,11 @@ void contacts_team(const Model& m, State& s, const Eval& eval) {
       ws.pending_release.insert(ws.pending_release.end(), release.begin(), release.end());
     }
   }
+  // the barrier also completes sphere_force/torque for the sums onto clumps that follow. The
+  // pool is not read again before the next barrier (World::step's clump loop ends with one), so
+  // the other threads need not wait for the hand-out: one barrier per step, as before the pool
 #pragma omp barrier
-#pragma omp single
+#pragma omp single nowait
   ws.apply_pending();  // sorts by sphere: the pool's layout does not depend on the threads
 }
 
