@@ -459,19 +459,40 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
   attr.push_back({{"effect", "none"}, {"chi2", loss_cal0}, {"bic", bics[0]}, {"weight", w[0]}});
   rep["attribution"] = attr;
   rep["best_effect"] = d.best_effect;
-  nlohmann::json conf = nlohmann::json::array();
+  // Confounded with the blamed effect: a signature alike (correlation above the threshold, and
+  // explaining at least half as much), or a fit as good within tie_delta_chi2 (found in the
+  // fast-tier self-test: air drag, cohesion and rolling resistance fitted within a few chi^2 of
+  // each other, chi^2 21.7 / 23.2 / 24.6, with signatures correlating only 0.69-0.85, so the
+  // blame went to whichever the noise favoured). In BIC order.
+  nlohmann::json conf = nlohmann::json::array(), conf_why = nlohmann::json::array();
   if (best) {
-    for (const auto& c : cands) {
+    auto failed_confirmation = [&](const Cand& c) {
+      for (const auto& t : tried)
+        if (t["effect"] == c.e->name && !t["confirmed"].get<bool>()) return true;
+      return false;
+    };
+    for (size_t k : rank) {
+      const Cand& c = cands[k];
       if (&c == best) continue;
       const double r = cosine_similarity(best->sig, c.sig);
       const bool explains_enough = (loss_cal0 - c.fit.chi2) >= 0.5 * (loss_cal0 - best->fit.chi2);
-      if (r > opt.confound_correlation && explains_enough) {
-        conf.push_back(c.e->name);
-        d.confounded_with.push_back(c.e->name);
-      }
+      const bool alike = r > opt.confound_correlation && explains_enough;
+      const double dchi2 = c.fit.chi2 - best->fit.chi2;
+      const bool tied = opt.tie_delta_chi2 > 0 && dchi2 <= opt.tie_delta_chi2 && c.bic_v < bics[0] &&
+                        !failed_confirmation(c);
+      if (!alike && !tied) continue;
+      conf.push_back(c.e->name);
+      d.confounded_with.push_back(c.e->name);
+      conf_why.push_back({{"effect", c.e->name},
+                          {"signature_correlation", r},
+                          {"delta_chi2", dchi2},
+                          {"reason", alike ? (tied ? "alike signature and near-tied fit" : "alike signature") : "near-tied fit"}});
     }
   }
   rep["confounded_with"] = conf;
+  rep["confounding"] = conf_why;
+  rep["confounding_rule"] = {{"signature_correlation_above", opt.confound_correlation},
+                             {"delta_chi2_within", opt.tie_delta_chi2}};
   if (best) {
     rep["best_strength"] = best->fit.strength;
     rep["best_strength_ci"] = {best->fit.lo, best->fit.hi};
@@ -610,9 +631,12 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
   md << "Best: **" << d.best_effect << "**";
   if (best) md << " at strength " << g(best->fit.strength) << " (" << best->e->strength_doc << ")";
   if (!conf.empty()) {
-    md << "; confounded with (signature correlation > " << g(opt.confound_correlation) << "):";
-    for (const auto& c : conf) md << " " << c.get<std::string>();
-    md << " -- the data cannot tell these apart";
+    md << "; not distinguished from (signature correlation > " << g(opt.confound_correlation)
+       << ", or a fit within delta chi^2 = " << g(opt.tie_delta_chi2) << "):";
+    for (const auto& c : conf_why)
+      md << " " << c["effect"].get<std::string>() << " (" << c["reason"].get<std::string>() << ", delta chi^2 "
+         << g(c["delta_chi2"].get<double>()) << ", correlation " << g(c["signature_correlation"].get<double>()) << ")";
+    md << " -- the data cannot tell these apart; measurements that separate them are needed before one is blamed";
   }
   md << ".\n\n## 3. How far does the gap shrink?\n\n";
   if (best) {

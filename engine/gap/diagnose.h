@@ -32,6 +32,12 @@ struct DiagnoseOptions {
   long long seed = 1;                  // first replicate seed
   bool resimulate_shrink = true;       // false: shrink from the interpolated response only
   double confound_correlation = 0.9;
+  // Near-ties of the fit: a candidate whose interpolated calibration chi^2 is within this of the
+  // blamed effect's (both one strength parameter, so delta chi^2 = delta BIC = delta AIC) is
+  // reported as not distinguished from it, whatever its signature's correlation: the data
+  // support both about equally (Burnham & Anderson's delta < 2 rule). Candidates whose fit
+  // failed confirmation, or that do not beat the baseline, are never tied. <= 0 turns it off.
+  double tie_delta_chi2 = 2.0;
   // The baseline variance of an observable pooled over the conditions (stats.h pooled_sd):
   // C (B - 1) degrees of freedom instead of B - 1 per point.
   bool pool_noise = true;
@@ -52,7 +58,7 @@ struct Diagnosis {
   analysis::OutputSet files;    // gap_report.json, report.md, gap_map.png, attribution.png
   std::string best_effect;      // "none" when no effect beats the baseline
   double best_strength = 0;
-  std::vector<std::string> confounded_with;
+  std::vector<std::string> confounded_with;  // signature-alike or near-tied effects (report["confounding"] says which)
 };
 
 // Validates every condition against the scene (InputError for one it cannot run), then runs.

@@ -50,6 +50,10 @@ SelftestResult selftest(const scene::Scene& base, const SelftestOptions& opt, Si
   nlohmann::json trials = nlohmann::json::array();
   nlohmann::json confusion = nlohmann::json::object();
   int named = 0, n_detectable = 0, named_detectable = 0;
+  // named alone: blamed with no effect reported beside it (the stricter count; `named` also
+  // counts a truth among the effects reported as not distinguished, as the rule says)
+  int named_alone = 0;
+  double set_sizes = 0;
   std::vector<double> shrinks, rel_errors;
   std::ostringstream md;
   // "baseline chi2": the calibration misfit of the model without the hidden effect over its n
@@ -96,6 +100,8 @@ SelftestResult selftest(const scene::Scene& base, const SelftestOptions& opt, Si
     const bool ok = dg.best_effect == e->name ||
                     std::find(dg.confounded_with.begin(), dg.confounded_with.end(), e->name) != dg.confounded_with.end();
     named += ok;
+    named_alone += dg.best_effect == e->name && dg.confounded_with.empty();
+    set_sizes += dg.best_effect == "none" ? 0.0 : 1.0 + static_cast<double>(dg.confounded_with.size());
     if (!confusion.contains(e->name)) confusion[e->name] = nlohmann::json::object();
     confusion[e->name][dg.best_effect] = confusion[e->name].value(dg.best_effect, 0) + 1;
     double shrink = std::nan("");
@@ -148,6 +154,8 @@ SelftestResult selftest(const scene::Scene& base, const SelftestOptions& opt, Si
   r.json["trials"] = trials;
   r.json["confusion"] = confusion;
   r.json["named"] = named;
+  r.json["named_alone"] = named_alone;
+  r.json["mean_blamed_set_size"] = opt.trials > 0 ? set_sizes / opt.trials : 0.0;  // 0 for "none"
   r.json["n_trials"] = opt.trials;
   r.json["n_detectable"] = n_detectable;
   r.json["named_detectable"] = named_detectable;
@@ -157,7 +165,9 @@ SelftestResult selftest(const scene::Scene& base, const SelftestOptions& opt, Si
   r.json["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   std::ostringstream head;
   head << "# gap selftest\n\nNamed " << named << " of " << opt.trials << " (" << named_detectable << " of the "
-       << n_detectable << " whose hidden effect was beyond the detection limit of its data); median withheld shrink "
+       << n_detectable << " whose hidden effect was beyond the detection limit of its data; " << named_alone
+       << " named alone, with no effect reported as not distinguished from it; blamed set "
+       << (opt.trials > 0 ? set_sizes / opt.trials : 0.0) << " effects on average); median withheld shrink "
        << (shrinks.empty() ? std::string("-") : std::to_string(median(shrinks))) << "; " << sim.runs_done()
        << " simulations run.\n\n";
   r.markdown = head.str() + md.str();

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <random>
 
@@ -154,6 +155,55 @@ TEST(Diagnose, IdenticalSignaturesAreReportedAsConfounded) {
   ASSERT_EQ(d.confounded_with.size(), 1u);
   const std::string other = d.best_effect == "cohesion" ? "rolling_resistance" : "cohesion";
   EXPECT_EQ(d.confounded_with[0], other);
+}
+
+// Near-ties: a candidate whose fit is within tie_delta_chi2 of the blamed one's is reported as
+// not distinguished even where its signature differs; one beyond it is not. The mock is seeded
+// by the scene, so the same data give the same fits and the threshold can be set either side
+// of the measured delta chi^2.
+TEST(Diagnose, NearTiedFitsAreReportedAsNotDistinguishedAndOnlyWithinTheThreshold) {
+  Mock sim;
+  const scene::Scene s = base();
+  // a truth with some of both, so that either effect alone explains part of the gap (here about
+  // equally: chi^2 24.9 and 25.8 against the baseline's 42.7)
+  const scene::Scene both = gap::with_effect(gap::with_effect(s, *gap::find_effect("cohesion"), 3.0),
+                                             *gap::find_effect("rolling_resistance"), 0.1);
+  const auto real = truth(sim, both, {2.0});
+  gap::DiagnoseOptions o;
+  o.effects = two();
+  o.grid_points = 4;
+  o.confirm_candidates = 0;  // the fits alone decide here
+  o.tie_delta_chi2 = 0;      // off: the two signatures differ, nothing confounded
+  const gap::Diagnosis d0 = gap::diagnose(real, s, o, sim);
+  ASSERT_EQ(d0.best_effect, "rolling_resistance");
+  EXPECT_TRUE(d0.confounded_with.empty());
+  const std::string other = "cohesion";
+  double best_chi2 = 0, other_chi2 = 0, base_chi2 = 0;
+  for (const auto& a : d0.report["attribution"]) {
+    if (a["effect"] == "none") base_chi2 = a["chi2"];
+    if (a["effect"] == d0.best_effect) best_chi2 = a["chi2"];
+    if (a["effect"] == other) other_chi2 = a["chi2"];
+  }
+  const double dchi2 = other_chi2 - best_chi2;
+  std::printf("near-tie test: chi2 %s %.4g, %s %.4g, baseline %.4g\n", d0.best_effect.c_str(), best_chi2,
+              other.c_str(), other_chi2, base_chi2);
+  ASSERT_GT(dchi2, 0.0);
+  o.tie_delta_chi2 = 0.99 * dchi2;  // just short of rolling's fit
+  EXPECT_TRUE(gap::diagnose(real, s, o, sim).confounded_with.empty());
+  o.tie_delta_chi2 = 1.01 * dchi2;  // just beyond: rolling is reported beside cohesion, with why
+  const gap::Diagnosis d1 = gap::diagnose(real, s, o, sim);
+  EXPECT_EQ(d1.best_effect, d0.best_effect);
+  ASSERT_EQ(d1.confounded_with.size(), 1u);
+  EXPECT_EQ(d1.confounded_with[0], other);
+  ASSERT_EQ(d1.report["confounding"].size(), 1u);
+  EXPECT_EQ(d1.report["confounding"][0]["reason"], "near-tied fit");
+  EXPECT_NEAR(d1.report["confounding"][0]["delta_chi2"].get<double>(), dchi2, 1e-9 * std::abs(dchi2) + 1e-12);
+  EXPECT_LT(d1.report["confounding"][0]["signature_correlation"].get<double>(), o.confound_correlation);
+  EXPECT_NE(d1.markdown.find("not distinguished from"), std::string::npos);
+  // the default rule (delta chi^2 <= 2) ties them too
+  EXPECT_LT(dchi2, 2.0);
+  o.tie_delta_chi2 = gap::DiagnoseOptions{}.tie_delta_chi2;
+  EXPECT_EQ(gap::diagnose(real, s, o, sim).confounded_with.size(), 1u);
 }
 
 TEST(Diagnose, WithheldConditionsAreEvaluatedAndOverFittingIsFlagged) {
