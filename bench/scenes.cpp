@@ -265,7 +265,7 @@ MemoryBreakdown memory_breakdown(const World& w) {
   b.wall_contacts = cap(s.walls.block) + cap(s.walls.key) + cap(s.walls.hist) + cap(s.walls.roll) +
                     cap(s.walls.free_blocks);
   b.pair_list = cap(s.nb.j) + cap(s.nb.hist) + cap(s.nb.roll) + cap(s.nb.f) + cap(s.nb.tj) +
-                cap(s.nb.touching) + cap(s.nb.rev_k);
+                cap(s.nb.touching) + cap(s.nb.rev_k) + cap(s.nb.rev_i);
   for (const auto& t : w.model().types)
     b.types += static_cast<double>(sizeof(t) + t.shape.centres.capacity() * sizeof(Vec3) +
                                    t.shape.radii.capacity() * sizeof(double));

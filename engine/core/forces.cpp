@@ -79,7 +79,7 @@ void pair_row(const Model& m, State& s, size_t i, double width, const Eval& eval
       Fi += F;
       Ti += cross(li, F) + M;
       nb.f[k] = F;
-      nb.tj[k] = cross(lj, -F) - M;
+      if (springs) nb.tj[k] = cross(lj, -F) - M;  // else M == 0: recomputed in the gather
       nb.touching[k] = 1;
     } else {
       nb.touching[k] = 0;
@@ -87,6 +87,21 @@ void pair_row(const Model& m, State& s, size_t i, double width, const Eval& eval
   }
   s.sphere_force[i] = Fi;
   s.sphere_torque[i] = Ti;
+}
+
+// The torque on sphere j (N m, about its centre) of the force -f that the row's sphere i exerts
+// on it, for a law without rolling torque: pair_row's lever arm from the same positions in the
+// same operations (the build has no contraction, -ffp-contract=off), so it is bit-identical to
+// the value pair_row would have stored.
+inline Vec3 torque_on_j(const State& s, uint32_t i, size_t j, double width, const Vec3& f) {
+  const double ri = s.sphere_radius[i], rj = s.sphere_radius[j];
+  Vec3 d = s.sphere_pos[i] - s.sphere_pos[j];
+  d.y = min_image(d.y, width);
+  const double dist = std::sqrt(norm2(d)), sum = ri + rj;
+  const Vec3 n = (1.0 / dist) * d;
+  const double overlap = sum - dist;
+  const Vec3 lj = (rj - 0.5 * overlap) * n;
+  return cross(lj, -f);
 }
 
 // Wall contacts of sphere i, added to its force and torque; slots not hit are freed. A sphere
@@ -188,6 +203,7 @@ void contacts_team(const Model& m, State& s, const Eval& eval) {
   WallSlotSet scratch;
   std::vector<WallSlots::NewOwner> take;
   std::vector<uint32_t> release;
+  const bool stored_tj = !nb.tj.empty();
 #pragma omp for schedule(static) nowait
   for (size_t i = 0; i < n; ++i) {
     Vec3 F = s.sphere_force[i], T = s.sphere_torque[i];
@@ -195,7 +211,7 @@ void contacts_team(const Model& m, State& s, const Eval& eval) {
       const uint32_t k = nb.rev_k[q];
       if (!nb.touching[k]) continue;
       F -= nb.f[k];
-      T += nb.tj[k];
+      T += stored_tj ? nb.tj[k] : torque_on_j(s, nb.rev_i[q], i, width, nb.f[k]);
     }
     switch (wall_sphere(m, s, i, F, T, eval, scratch)) {
       case WallOwnership::Keep: break;

@@ -123,8 +123,14 @@ void build_reverse_index(NeighbourList& nb, size_t n) {
   for (size_t k = 0; k < m; ++k) ++nb.rev_start[nb.j[k] + 1];
   for (size_t i = 0; i < n; ++i) nb.rev_start[i + 1] += nb.rev_start[i];
   nb.rev_k.resize(m);
+  nb.rev_i.resize(m);
   std::vector<uint32_t> fill(nb.rev_start.begin(), nb.rev_start.end() - 1);
-  for (size_t k = 0; k < m; ++k) nb.rev_k[fill[nb.j[k]]++] = static_cast<uint32_t>(k);
+  for (size_t i = 0; i < n; ++i)
+    for (uint32_t k = nb.start[i]; k < nb.start[i + 1]; ++k) {
+      const uint32_t q = fill[nb.j[k]]++;
+      nb.rev_k[q] = k;
+      nb.rev_i[q] = static_cast<uint32_t>(i);
+    }
 }
 
 bool update_neighbours(const Model& model, State& s, bool force_rebuild) {
@@ -192,7 +198,8 @@ bool update_neighbours(const Model& model, State& s, bool force_rebuild) {
   nb.roll = std::move(roll);
   const size_t m = nb.j.size();
   nb.f.assign(m, {});
-  nb.tj.assign(m, {});
+  if (springs) nb.tj.assign(m, {});
+  else std::vector<Vec3>().swap(nb.tj);  // freed, not only emptied (forces.cpp recomputes it)
   build_reverse_index(nb, n);
   nb.ref_pos = s.sphere_pos;
   nb.valid = true;

@@ -22,13 +22,17 @@ struct NeighbourList {
   std::vector<contact::History> hist;  // contact history of each entry
   std::vector<Vec3> roll;            // N m, rolling spring of each entry (the elastic rolling
                                      // torque on i); empty when the law has no rolling model
-  // per-entry outputs of compute_contacts, valid where touching[k]: force on i (N) and torque
-  // on j about its sphere centre (N m), for the gather onto j (i's side is summed in its row)
+  // per-entry outputs of compute_contacts, valid where touching[k]: force on i (N), and the
+  // torque on j about its sphere centre (N m) for the gather onto j (i's side is summed in its
+  // row). tj only where the law has a rolling model (sized with roll): without one the torque
+  // on j is the lever arm's cross product with -f alone, which the gather recomputes from the
+  // two positions in the same operations, bit for bit, instead of storing 24 bytes per entry
   std::vector<Vec3> f, tj;
   std::vector<uint8_t> touching;     // 1 when the pair exerted a force this step; an entry
                                      // with touching == 0 and no bond has a clear History
-  // transposed index: entries k with j[k] == s are rev_k[rev_start[s] .. rev_start[s+1])
-  std::vector<uint32_t> rev_start, rev_k;
+  // transposed index: entries k with j[k] == s are rev_k[rev_start[s] .. rev_start[s+1]), and
+  // rev_i[q] is the row (sphere i) of entry rev_k[q]; written by build_reverse_index
+  std::vector<uint32_t> rev_start, rev_k, rev_i;
   std::vector<Vec3> ref_pos;         // m, sphere positions at the last build
   int64_t builds = 0;                // number of builds so far
   bool valid = false;
@@ -40,7 +44,7 @@ struct NeighbourList {
 // when it rebuilt.
 bool update_neighbours(const Model& model, State& state, bool force_rebuild = false);
 
-// Rebuilds the transposed index (rev_start, rev_k) of a list with n spheres from its j.
+// Rebuilds the transposed index (rev_start, rev_k, rev_i) of a list with n spheres from its start and j.
 void build_reverse_index(NeighbourList& nb, size_t n);
 
 // Minimum-image y difference for a periodic domain of width w (w <= 0: not periodic).

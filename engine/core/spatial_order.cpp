@@ -61,7 +61,7 @@ void permute_list(NeighbourList& nb, const std::vector<uint32_t>& smap) {
   out.hist.resize(m);
   out.touching.resize(m);
   out.f.resize(m);
-  out.tj.assign(m, {});
+  out.tj.assign(nb.tj.size() == m ? m : 0, {});
   const bool springs = nb.roll.size() == m && m > 0;
   out.roll.resize(springs ? m : 0);
   for (size_t q = 0; q < m; ++q) {

@@ -11,10 +11,12 @@ namespace spreadlab {
 
 namespace {
 constexpr char kMagic[8] = {'S', 'P', 'L', 'S', 'T', 'A', 'T', 'E'};
-constexpr uint32_t kVersion = 4;  // 2: no per-entry torque on i (nb.ti); 3: wall keys,
+constexpr uint32_t kVersion = 5;  // 2: no per-entry torque on i (nb.ti); 3: wall keys,
                                   // histories and rolling springs in separate arrays, the
                                   // springs only where the law has a rolling model; 4: wall
-                                  // slots only for the spheres that touch a wall (WallSlots)
+                                  // slots only for the spheres that touch a wall (WallSlots);
+                                  // 5: the torque on j (nb.tj) only with a rolling model
+                                  // (empty otherwise; rev_i is not stored, rebuilt on read)
 
 // A contact history and a wall slot as versions 1 and 2 stored them (56 and 64 bytes)
 struct HistoryV2 {
@@ -183,6 +185,10 @@ void read_state(const std::string& in, size_t& pos, State& s, const std::string&
       (!s.nb.roll.empty() && s.nb.roll.size() != s.nb.hist.size()))
     throw InputError(origin + ": inconsistent state sizes");
   if (const char* why = s.walls.check(ns); *why) throw InputError(origin + ": " + why);
+  if (s.nb.start.size() == ns + 1 && !s.nb.start.empty() && s.nb.start.back() == s.nb.j.size())
+    build_reverse_index(s.nb, ns);  // rev_i (not in the file); rev_start and rev_k come out as read
+  else if (!s.nb.j.empty())
+    throw InputError(origin + ": inconsistent state sizes (neighbour list)");
 }
 
 }  // namespace spreadlab

@@ -135,6 +135,7 @@ void size_rolling_springs(const Model& m, State& s) {
     else v.assign(n, {});
   };
   fit(s.nb.roll, entries);
+  fit(s.nb.tj, entries);  // the stored torque on j: only a rolling torque needs it (forces.cpp)
   s.walls.rolling = m.law.rolling != nullptr;
   fit(s.walls.roll, walls);
 }
