@@ -41,6 +41,8 @@ struct SimArgs {
   std::vector<std::string> sets;
   int replicates = gap::DiagnoseOptions{}.replicates, baseline_replicates = 3, grid = 2, jobs = 0, threads = 1;
   double huber_k = gap::DiagnoseOptions{}.huber_k;
+  double tie_delta_chi2 = gap::DiagnoseOptions{}.tie_delta_chi2;
+  std::string confirm_rule = gap::DiagnoseOptions{}.confirm_rule;
   long long seed = 1;
   batch::SchedulerArgs sched;
 };
@@ -60,6 +62,14 @@ void add_sim_options(CLI::App* c, SimArgs& a, bool scene_required, bool seed_opt
   c->add_option("--huber-k", a.huber_k,
                 "rank effects by Huber's misfit with this k instead of chi^2 (default 0: plain chi^2)")
       ->check(CLI::Range(0.0, 100.0));
+  c->add_option("--tie-delta-chi2", a.tie_delta_chi2,
+                "report candidates whose fit is within this chi^2 of the blamed effect's as not distinguished "
+                "(default 2; 0: only alike signatures)")
+      ->check(CLI::Range(0.0, 1000.0));
+  c->add_option("--confirm", a.confirm_rule,
+                "best: re-simulate the leading candidates and blame the lowest re-simulated misfit (default); "
+                "first: the first confirmed in BIC order")
+      ->check(CLI::IsMember({"best", "first"}));
   c->add_option("--jobs", a.jobs, "simulations at a time (default: all cores)")->check(CLI::NonNegativeNumber);
   c->add_option("--threads-per-run", a.threads, "threads of each simulation (default 1)")->check(CLI::PositiveNumber);
   c->add_option("--engine", a.engine, "the spreadlab executable the simulations run with (default: this one)");
@@ -82,6 +92,8 @@ gap::DiagnoseOptions diag_options(const SimArgs& a) {
   d.baseline_replicates = a.baseline_replicates;
   d.grid_points = a.grid;
   d.huber_k = a.huber_k;
+  d.tie_delta_chi2 = a.tie_delta_chi2;
+  d.confirm_rule = a.confirm_rule;
   d.seed = a.seed;
   return d;
 }

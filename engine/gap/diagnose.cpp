@@ -398,6 +398,14 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
   // tried (the shrink below reuses them and adds the withheld ones); withheld data take no part
   // in the choice.
   nlohmann::json tried = nlohmann::json::array();
+  std::vector<std::pair<const Cand*, double>> confirmed;  // (candidate, re-simulated misfit)
+  auto resim_loss = [&](const Cand* c) {  // NaN: not confirmed
+    for (const auto& [x, c2] : confirmed)
+      if (x == c) return c2;
+    return kNaN;
+  };
+  if (opt.confirm_rule != "best" && opt.confirm_rule != "first")
+    throw InputError("diagnose: confirm rule '" + opt.confirm_rule + "': expected best or first");
   if (best && opt.resimulate_shrink && opt.confirm_candidates > 0) {
     best = nullptr;
     for (size_t q = 0; q < rank.size() && q < static_cast<size_t>(opt.confirm_candidates); ++q) {
@@ -416,10 +424,12 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
       tried.push_back({{"effect", c.e->name}, {"strength", c.fit.strength}, {"chi2_interpolated", c.fit.chi2},
                        {"chi2_resimulated", c2}, {"confirmed", ok}});
       if (ok) {
-        best = &c;
-        break;
+        confirmed.push_back({&c, c2});
+        if (opt.confirm_rule == "first") break;
       }
     }
+    for (const auto& [c, c2] : confirmed)  // in BIC order: a tie of re-simulated misfits keeps the better fit
+      if (!best || c2 < resim_loss(best)) best = c;
   }
   rep["confirmation"] = tried;
   d.best_effect = best ? best->e->name : "none";
@@ -466,20 +476,31 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
   // blame went to whichever the noise favoured). In BIC order.
   nlohmann::json conf = nlohmann::json::array(), conf_why = nlohmann::json::array();
   if (best) {
-    auto failed_confirmation = [&](const Cand& c) {
+    auto was_tried = [&](const Cand& c) {
       for (const auto& t : tried)
-        if (t["effect"] == c.e->name && !t["confirmed"].get<bool>()) return true;
+        if (t["effect"] == c.e->name) return true;
       return false;
     };
+    const bool best_resimulated = !confirmed.empty();
     for (size_t k : rank) {
       const Cand& c = cands[k];
       if (&c == best) continue;
       const double r = cosine_similarity(best->sig, c.sig);
       const bool explains_enough = (loss_cal0 - c.fit.chi2) >= 0.5 * (loss_cal0 - best->fit.chi2);
       const bool alike = r > opt.confound_correlation && explains_enough;
-      const double dchi2 = c.fit.chi2 - best->fit.chi2;
-      const bool tied = opt.tie_delta_chi2 > 0 && dchi2 <= opt.tie_delta_chi2 && c.bic_v < bics[0] &&
-                        !failed_confirmation(c);
+      // a tried candidate is compared by its re-simulated misfit (if it was confirmed), one not
+      // tried by its interpolated fit; a candidate that failed confirmation is never tied
+      bool tied = false;
+      double dchi2 = c.fit.chi2 - best->fit.chi2;
+      if (was_tried(c)) {
+        const double c2 = resim_loss(&c);
+        if (best_resimulated && std::isfinite(c2)) {
+          dchi2 = c2 - resim_loss(best);
+          tied = opt.tie_delta_chi2 > 0 && dchi2 <= opt.tie_delta_chi2;
+        }
+      } else {
+        tied = opt.tie_delta_chi2 > 0 && dchi2 <= opt.tie_delta_chi2 && c.bic_v < bics[0];
+      }
       if (!alike && !tied) continue;
       conf.push_back(c.e->name);
       d.confounded_with.push_back(c.e->name);

@@ -206,6 +206,42 @@ TEST(Diagnose, NearTiedFitsAreReportedAsNotDistinguishedAndOnlyWithinTheThreshol
   EXPECT_EQ(gap::diagnose(real, s, o, sim).confounded_with.size(), 1u);
 }
 
+// The confirmation rules on data that two effects explain about equally: "first" stops at the
+// first confirmed candidate in BIC order; "best" re-simulates every leading candidate and blames
+// the confirmed one with the lowest re-simulated misfit.
+TEST(Diagnose, ConfirmationBestBlamesTheLowestReSimulatedMisfitAndFirstStopsAtTheFirst) {
+  Mock sim;
+  const scene::Scene s = base();
+  const scene::Scene both = gap::with_effect(gap::with_effect(s, *gap::find_effect("cohesion"), 3.0),
+                                             *gap::find_effect("rolling_resistance"), 0.1);
+  const auto real = truth(sim, both, {2.0});
+  gap::DiagnoseOptions o;
+  o.effects = two();
+  o.grid_points = 4;
+  o.confirm_rule = "first";
+  const gap::Diagnosis first = gap::diagnose(real, s, o, sim);
+  const auto& tf = first.report["confirmation"];
+  ASSERT_FALSE(tf.empty());
+  EXPECT_TRUE(tf.back()["confirmed"].get<bool>());  // stopped at the first confirmed
+  for (size_t q = 0; q + 1 < tf.size(); ++q) EXPECT_FALSE(tf[q]["confirmed"].get<bool>());
+  EXPECT_EQ(first.best_effect, tf.back()["effect"]);
+  o.confirm_rule = "best";
+  const gap::Diagnosis best = gap::diagnose(real, s, o, sim);
+  const auto& tb = best.report["confirmation"];
+  ASSERT_EQ(tb.size(), 2u);  // both beat the baseline on their fits: both re-simulated
+  double lowest = 1e300;
+  std::string arg;
+  for (const auto& t : tb)
+    if (t["confirmed"].get<bool>() && t["chi2_resimulated"].get<double>() < lowest) {
+      lowest = t["chi2_resimulated"];
+      arg = t["effect"];
+    }
+  ASSERT_FALSE(arg.empty());
+  EXPECT_EQ(best.best_effect, arg);
+  o.confirm_rule = "bogus";
+  EXPECT_THROW(gap::diagnose(real, s, o, sim), InputError);
+}
+
 TEST(Diagnose, WithheldConditionsAreEvaluatedAndOverFittingIsFlagged) {
   Mock sim;
   const scene::Scene s = base();
