@@ -67,8 +67,8 @@ void add_sim_options(CLI::App* c, SimArgs& a, bool scene_required, bool seed_opt
                 "(default 2; 0: only alike signatures)")
       ->check(CLI::Range(0.0, 1000.0));
   c->add_option("--confirm", a.confirm_rule,
-                "best: re-simulate the leading candidates and blame the lowest re-simulated misfit (default); "
-                "first: the first confirmed in BIC order")
+                "first: blame the first confirmed candidate in BIC order (default); best: re-simulate the "
+                "leading candidates and blame the lowest re-simulated misfit")
       ->check(CLI::IsMember({"best", "first"}));
   c->add_option("--jobs", a.jobs, "simulations at a time (default: all cores)")->check(CLI::NonNegativeNumber);
   c->add_option("--threads-per-run", a.threads, "threads of each simulation (default 1)")->check(CLI::PositiveNumber);

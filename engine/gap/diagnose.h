@@ -44,14 +44,14 @@ struct DiagnoseOptions {
   // Leading candidates re-simulated at their fitted strengths before one is blamed (0 = blame
   // the best interpolated fit unconfirmed); only with resimulate_shrink.
   int confirm_candidates = 3;
-  // How the confirmation picks: "best" re-simulates every leading candidate (up to
-  // confirm_candidates, each beating the baseline on its interpolated fit) and blames the
-  // confirmed one with the lowest re-simulated misfit; "first" blames the first confirmed in
-  // BIC order (sessions 2-8). "best" because the interpolated fits are optimistic by a factor
-  // that differs between effects (fast-tier self-test, seed 5, --grid 3: air drag 27.5 -> 97.5
-  // re-simulated, cohesion 41.6 -> 51.4), so the BIC order of the interpolated fits is a poor
-  // order to stop in.
-  std::string confirm_rule = "best";
+  // How the confirmation picks: "first" blames the first confirmed candidate in BIC order;
+  // "best" re-simulates every leading candidate (up to confirm_candidates, each beating the
+  // baseline on its interpolated fit) and blames the confirmed one with the lowest
+  // re-simulated misfit. "first" stays the default: on the fast-tier self-test (seed 5, the
+  // same truths and responses) "best" named 2 of 10 against "first"'s 3, because air drag
+  // re-simulates better than the hidden cohesion or rolling resistance at their (low-biased)
+  // fitted strengths (docs/gap-diagnosis.md, Session 9).
+  std::string confirm_rule = "first";
   // > 0: the attribution (strength fit, BIC, confirmation) ranks by Huber's misfit with this k
   // instead of chi^2 (stats.h misfit); localisation and shrink stay plain chi^2.
   double huber_k = 0;
