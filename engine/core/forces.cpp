@@ -41,6 +41,7 @@ void pair_row(const Model& m, State& s, size_t i, double width, const Eval& eval
   const Vec3 pi = s.sphere_pos[i];
   const double range = m.interaction_range;
   const bool springs = !nb.roll.empty();  // the law has a rolling model (World::step sizes it)
+  const bool store_tj = !nb.tj.empty();   // a rolling model or Stepping::store_pair_torque
   Vec3 Fi, Ti;
   for (uint32_t k = nb.start[i]; k < nb.start[i + 1]; ++k) {
     const uint32_t j = nb.j[k];
@@ -79,7 +80,7 @@ void pair_row(const Model& m, State& s, size_t i, double width, const Eval& eval
       Fi += F;
       Ti += cross(li, F) + M;
       nb.f[k] = F;
-      if (springs) nb.tj[k] = cross(lj, -F) - M;  // else M == 0: recomputed in the gather
+      if (store_tj) nb.tj[k] = cross(lj, -F) - M;  // else M == 0: recomputed in the gather
       nb.touching[k] = 1;
     } else {
       nb.touching[k] = 0;

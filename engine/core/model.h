@@ -71,6 +71,10 @@ struct Stepping {
   // World::step runs systems with fewer spheres on one thread (a barrier then costs more than
   // the work); results are the same either way. 0 = always use the OpenMP threads.
   int parallel_min_spheres = 2048;
+  // Keep the torque on j of every list entry (NeighbourList::tj, 24 B per entry) even when the
+  // law has no rolling model, instead of recomputing it in the gather: the same bits either way
+  // (tests/core/test_forces.cpp), 1-5 % faster, 70 B per sphere more (docs/performance.md).
+  bool store_pair_torque = false;
 };
 
 struct Model {

@@ -96,6 +96,8 @@ const std::vector<KeySpec>& schema() {
       I("run.threads", 0, 0, 1024, "OpenMP threads (0 = all cores)"),
       B("run.spatial_order", false,
         "relabel the clumps along a Morton curve when the bed is made (cache locality; changes only the forces' summation order, so the last bits). Off: with one clump type per clump the type lookups then scatter, and the paper-lite case ran 7 % slower (docs/performance.md)"),
+      B("run.store_pair_torque", false,
+        "keep the torque on the partner of every neighbour-list entry instead of recomputing it in the gather when the law has no rolling model: the same results bit for bit, 1-5 % faster, about 70 B per sphere more (docs/performance.md)"),
       D("run.max_speed_over_U", 100, 2, 1e6, "a clump faster than this x U is a blow-up"),
       // --- output
       D("output.flow_window_over_t0", 0.01, 1e-4, 10, "sampling window of the mass flow through the gap, in t0 = D/U"),

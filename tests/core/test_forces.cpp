@@ -7,9 +7,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <random>
 
 #include "engine/contact/registry.h"
+#include "engine/core/hash.h"
 #include "engine/core/world.h"
 
 using namespace spreadlab;
@@ -154,5 +156,61 @@ TEST_P(ClumpImpact, ObliqueSpinningClumpImpactConservesLinearAndAngularMomentumW
 
 INSTANTIATE_TEST_SUITE_P(Rolling, ClumpImpact, ::testing::Values("none", "cdt", "epsd"),
                          [](const auto& info) { return info.param; });
+
+}  // namespace
+
+namespace {
+
+// The torque on j: recomputed in the gather (the default without a rolling model) or stored
+// per entry (Stepping::store_pair_torque) give the same bits: frictional, cohesive, unequal
+// spheres in clumps of two, in a box, under gravity, so lever arms of both lengths, sliding and
+// rolling all enter the torques.
+std::unique_ptr<World> pair_torque_world(bool store) {
+  Model m;
+  Material mat;
+  mat.gamma = 0.5;
+  mat.friction = 0.5;
+  m.materials.push_back(mat);
+  m.law = contact::make_law({"jkr", "viscoelastic_e", "mindlin", "none", {}});
+  ClumpType t;
+  t.shape = make_clump_template({{{0, 0, 0}, kR}, {{1.2 * kR, 0, 0}, 0.6 * kR}});
+  m.types.push_back(t);
+  const double L = 12 * kR;
+  m.domain.periodic_y = true;
+  m.domain.width = L;
+  m.planes.push_back({{0, 0, 0}, {1, 0, 0}, 0});
+  m.planes.push_back({{L, 0, 0}, {-1, 0, 0}, 0});
+  m.planes.push_back({{0, 0, 0}, {0, 0, 1}, 0});
+  m.stepping.dt = 0.2 * rayleigh_time(0.6 * kR, mat);
+  m.stepping.store_pair_torque = store;
+  auto w = std::make_unique<World>(std::move(m));
+  std::mt19937_64 rng(7);
+  auto uni = [&]() { return static_cast<double>(rng() >> 11) * 0x1.0p-53 * 2 - 1; };
+  for (int k = 0; k < 24; ++k)
+    w->add_clump(0, {(1.5 + 3 * (k % 3)) * kR, (2 + 3 * ((k / 3) % 4)) * kR, (2 + 3 * (k / 12)) * kR},
+                 axis_angle(Vec3{uni(), uni(), 1}, 3 * uni()), Vec3{uni(), uni(), uni()} * 0.05,
+                 Vec3{uni(), uni(), uni()} * 1e4);
+  w->prepare();
+  return w;
+}
+
+TEST(Forces, TorqueOnPartnerRecomputedInTheGatherIsBitIdenticalToTheStoredOne) {
+  auto a = pair_torque_world(false), b = pair_torque_world(true);
+  size_t contact_steps = 0;
+  for (int k = 0; k < 30000; ++k) {
+    a->step();
+    b->step();
+    for (uint8_t t : a->state().nb.touching) contact_steps += t;
+  }
+  EXPECT_TRUE(a->state().nb.tj.empty());   // recomputed: nothing stored
+  EXPECT_EQ(b->state().nb.tj.size(), b->state().nb.size());
+  EXPECT_GT(contact_steps, 100000u);       // a settled pile: contacts all along
+  EXPECT_EQ(hash_hex(state_hash(a->state())), hash_hex(state_hash(b->state())));
+  for (size_t i = 0; i < a->state().n_spheres(); ++i) {  // the torques themselves, bit for bit
+    ASSERT_EQ(a->state().sphere_torque[i].x, b->state().sphere_torque[i].x) << i;
+    ASSERT_EQ(a->state().sphere_torque[i].y, b->state().sphere_torque[i].y) << i;
+    ASSERT_EQ(a->state().sphere_torque[i].z, b->state().sphere_torque[i].z) << i;
+  }
+}
 
 }  // namespace
