@@ -53,7 +53,7 @@ void add_sim_options(CLI::App* c, SimArgs& a, bool scene_required, bool seed_opt
   c->add_option("--set", a.sets, "override a scene key of the model, KEY=VALUE (repeatable)");
   c->add_option("--effects", a.effects, "candidate effects, comma separated (default: all; see `gap effects`)");
   c->add_option("--fidelity", a.fidelity, "fast (a tiny domain: 150 clumps, 5 D wide, 10 D layer) | paper (the scene as given)");
-  c->add_option("--replicates", a.replicates, "seeds per effect strength, per confirmation and per shrink point (default 2)")
+  c->add_option("--replicates", a.replicates, "seeds per effect strength, per confirmation and per shrink point (default 3)")
       ->check(CLI::Range(1, 100));
   c->add_option("--baseline-replicates", a.baseline_replicates, "seeds of the baseline, for the noise (default 3)")
       ->check(CLI::Range(2, 100));

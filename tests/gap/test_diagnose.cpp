@@ -172,6 +172,7 @@ TEST(Diagnose, NearTiedFitsAreReportedAsNotDistinguishedAndOnlyWithinTheThreshol
   gap::DiagnoseOptions o;
   o.effects = two();
   o.grid_points = 4;
+  o.replicates = 2;          // the responses these numbers come from
   o.confirm_candidates = 0;  // the fits alone decide here
   o.tie_delta_chi2 = 0;      // off: the two signatures differ, nothing confounded
   const gap::Diagnosis d0 = gap::diagnose(real, s, o, sim);
