@@ -204,7 +204,7 @@ void contacts_team(const Model& m, State& s, const Eval& eval) {
   WallSlotSet scratch;
   std::vector<WallSlots::NewOwner> take;
   std::vector<uint32_t> release;
-  const bool stored_tj = !nb.tj.empty();
+  const bool store_tj = !nb.tj.empty();  // as pair_row: stored, or recomputed here
 #pragma omp for schedule(static) nowait
   for (size_t i = 0; i < n; ++i) {
     Vec3 F = s.sphere_force[i], T = s.sphere_torque[i];
@@ -212,7 +212,7 @@ void contacts_team(const Model& m, State& s, const Eval& eval) {
       const uint32_t k = nb.rev_k[q];
       if (!nb.touching[k]) continue;
       F -= nb.f[k];
-      T += stored_tj ? nb.tj[k] : torque_on_j(s, nb.rev_i[q], i, width, nb.f[k]);
+      T += store_tj ? nb.tj[k] : torque_on_j(s, nb.rev_i[q], i, width, nb.f[k]);
     }
     switch (wall_sphere(m, s, i, F, T, eval, scratch)) {
       case WallOwnership::Keep: break;

@@ -112,6 +112,10 @@ struct Model {
   void finalize();
 };
 
+// Whether the neighbour list stores the torque on j per entry (NeighbourList::tj): a rolling
+// torque cannot be recomputed from the force alone; otherwise only when asked for.
+inline bool stores_pair_torque(const Model& m) { return m.law.rolling != nullptr || m.stepping.store_pair_torque; }
+
 // Effective pair parameters for materials a and b (physics.md section 3); restitution,
 // friction, rolling friction: the mean of the two; gamma: sqrt(gamma_a gamma_b).
 contact::PairParams make_pair_params(const Material& a, const Material& b);

@@ -198,7 +198,7 @@ bool update_neighbours(const Model& model, State& s, bool force_rebuild) {
   nb.roll = std::move(roll);
   const size_t m = nb.j.size();
   nb.f.assign(m, {});
-  if (springs || model.stepping.store_pair_torque) nb.tj.assign(m, {});
+  if (stores_pair_torque(model)) nb.tj.assign(m, {});
   else std::vector<Vec3>().swap(nb.tj);  // freed, not only emptied (forces.cpp recomputes it)
   build_reverse_index(nb, n);
   nb.ref_pos = s.sphere_pos;

@@ -24,9 +24,9 @@ struct NeighbourList {
                                      // torque on i); empty when the law has no rolling model
   // per-entry outputs of compute_contacts, valid where touching[k]: force on i (N), and the
   // torque on j about its sphere centre (N m) for the gather onto j (i's side is summed in its
-  // row). tj only where the law has a rolling model (sized with roll): without one the torque
-  // on j is the lever arm's cross product with -f alone, which the gather recomputes from the
-  // two positions in the same operations, bit for bit, instead of storing 24 bytes per entry
+  // row). tj only where stores_pair_torque (model.h: a rolling model, or asked for): otherwise
+  // the torque on j is the lever arm's cross product with -f alone, which the gather recomputes
+  // from the two positions in the same operations, bit for bit, instead of storing 24 B per entry
   std::vector<Vec3> f, tj;
   std::vector<uint8_t> touching;     // 1 when the pair exerted a force this step; an entry
                                      // with touching == 0 and no bond has a clear History

@@ -135,8 +135,7 @@ void size_rolling_springs(const Model& m, State& s) {
     else v.assign(n, {});
   };
   fit(s.nb.roll, entries);
-  // the stored torque on j: only a rolling torque needs it (forces.cpp), or the option
-  fit(s.nb.tj, m.law.rolling || m.stepping.store_pair_torque ? s.nb.size() : 0);
+  fit(s.nb.tj, stores_pair_torque(m) ? s.nb.size() : 0);
   s.walls.rolling = m.law.rolling != nullptr;
   fit(s.walls.roll, walls);
 }

@@ -64,6 +64,15 @@ gap::Observations truth(Mock& m, const scene::Scene& s, const std::vector<double
   return gap::synthetic_observations(m.run(sc, "truth"), 0.02, 3);
 }
 
+// Data at gap 2.0 D made with some of both effects, so that either alone explains part of the
+// gap (with 2 seeds per response point about equally: chi^2 24.9 and 25.8 against the
+// baseline's 42.7).
+gap::Observations both_effects_truth(Mock& m, const scene::Scene& s) {
+  const scene::Scene both = gap::with_effect(gap::with_effect(s, *gap::find_effect("cohesion"), 3.0),
+                                             *gap::find_effect("rolling_resistance"), 0.1);
+  return truth(m, both, {2.0});
+}
+
 std::vector<const gap::Effect*> two() { return gap::parse_effect_list("cohesion,rolling_resistance"); }
 
 }  // namespace
@@ -164,11 +173,7 @@ TEST(Diagnose, IdenticalSignaturesAreReportedAsConfounded) {
 TEST(Diagnose, NearTiedFitsAreReportedAsNotDistinguishedAndOnlyWithinTheThreshold) {
   Mock sim;
   const scene::Scene s = base();
-  // a truth with some of both, so that either effect alone explains part of the gap (here about
-  // equally: chi^2 24.9 and 25.8 against the baseline's 42.7)
-  const scene::Scene both = gap::with_effect(gap::with_effect(s, *gap::find_effect("cohesion"), 3.0),
-                                             *gap::find_effect("rolling_resistance"), 0.1);
-  const auto real = truth(sim, both, {2.0});
+  const auto real = both_effects_truth(sim, s);
   gap::DiagnoseOptions o;
   o.effects = two();
   o.grid_points = 4;
@@ -213,9 +218,7 @@ TEST(Diagnose, NearTiedFitsAreReportedAsNotDistinguishedAndOnlyWithinTheThreshol
 TEST(Diagnose, ConfirmationBestBlamesTheLowestReSimulatedMisfitAndFirstStopsAtTheFirst) {
   Mock sim;
   const scene::Scene s = base();
-  const scene::Scene both = gap::with_effect(gap::with_effect(s, *gap::find_effect("cohesion"), 3.0),
-                                             *gap::find_effect("rolling_resistance"), 0.1);
-  const auto real = truth(sim, both, {2.0});
+  const auto real = both_effects_truth(sim, s);
   gap::DiagnoseOptions o;
   o.effects = two();
   o.grid_points = 4;
