@@ -43,6 +43,7 @@ struct SimArgs {
   double huber_k = gap::DiagnoseOptions{}.huber_k;
   double tie_delta_chi2 = gap::DiagnoseOptions{}.tie_delta_chi2;
   std::string confirm_rule = gap::DiagnoseOptions{}.confirm_rule;
+  std::string noise_from = "all";
   long long seed = 1;
   batch::SchedulerArgs sched;
 };
@@ -70,6 +71,10 @@ void add_sim_options(CLI::App* c, SimArgs& a, bool scene_required, bool seed_opt
                 "first: blame the first confirmed candidate in BIC order (default); best: re-simulate the "
                 "leading candidates and blame the lowest re-simulated misfit")
       ->check(CLI::IsMember({"best", "first"}));
+  c->add_option("--noise-from", a.noise_from,
+                "all: the simulation noise from every replicated simulation, baseline and response grid (default); "
+                "baseline: from the baseline's seeds alone")
+      ->check(CLI::IsMember({"all", "baseline"}));
   c->add_option("--jobs", a.jobs, "simulations at a time (default: all cores)")->check(CLI::NonNegativeNumber);
   c->add_option("--threads-per-run", a.threads, "threads of each simulation (default 1)")->check(CLI::PositiveNumber);
   c->add_option("--engine", a.engine, "the spreadlab executable the simulations run with (default: this one)");
@@ -94,6 +99,7 @@ gap::DiagnoseOptions diag_options(const SimArgs& a) {
   d.huber_k = a.huber_k;
   d.tie_delta_chi2 = a.tie_delta_chi2;
   d.confirm_rule = a.confirm_rule;
+  d.noise_from_responses = a.noise_from == "all";
   d.seed = a.seed;
   return d;
 }

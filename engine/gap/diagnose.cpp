@@ -86,9 +86,10 @@ void check_condition(const scene::Scene& base, double gap, double speed, const s
 }
 
 void sim_stats(const Observations& o, const std::vector<RunObservables>& runs, std::vector<double>& mean,
-               std::vector<double>& sd) {
+               std::vector<double>& sd, std::vector<int>* count) {
   mean.assign(o.items.size(), kNaN);
   sd.assign(o.items.size(), kNaN);
+  if (count) count->assign(o.items.size(), 0);
   for (size_t i = 0; i < o.items.size(); ++i) {
     std::vector<double> v;
     double T = 0;
@@ -106,6 +107,7 @@ void sim_stats(const Observations& o, const std::vector<RunObservables>& runs, s
     double var = 0;
     for (double x : v) var += (x - m) * (x - m);
     mean[i] = m;
+    if (count) (*count)[i] = static_cast<int>(v.size());
     // the spread of a few seeds can be 0 for a discrete observable: floor it at its resolution
     const double res = resolution_sd(o.items[i].observable, m, T);
     sd[i] = v.size() > 1 ? std::max(std::sqrt(var / (v.size() - 1)), res) : (res > 0 ? res : kNaN);
@@ -218,23 +220,98 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
     return v;
   };
 
-  // baseline and its noise
+  // baseline
   std::vector<double> m0, sd;
-  sim_stats(real, sim.run(scenes_for(base, opt.baseline_replicates, false), "baseline"), m0, sd);
-  if (opt.pool_noise) {  // one spread per observable (and profile point, speed) over the gaps
-    std::vector<std::string> grp(N);
-    for (size_t i = 0; i < N; ++i) {
-      const auto& ob = real.items[i];
-      grp[i] = ob.noise_group();
-    }
-    sd = pooled_sd(grp, sd);
-  }
+  std::vector<int> n0;
+  sim_stats(real, sim.run(scenes_for(base, opt.baseline_replicates, false), "baseline"), m0, sd, &n0);
   std::vector<bool> valid(N), calib(N), held(N);
   for (size_t i = 0; i < N; ++i) {
     valid[i] = std::isfinite(m0[i]);
-    if (!std::isfinite(sd[i])) sd[i] = 0;
     calib[i] = valid[i] && !W[i];
     held[i] = valid[i] && W[i];
+  }
+
+  // every effect's response grid in one batch (so `jobs` simulations run at a time); run before
+  // the noise is estimated, because the noise pools their replicates too (below)
+  struct Cand {
+    const Effect* e;
+    Response r;
+    Fit fit;
+    double b;  // baseline strength
+    double bic_v;
+    std::vector<double> sig;
+    DetectionLimits detect;  // the strengths these data could tell from the baseline
+  };
+  struct Pending {
+    size_t cand, k, first, count;
+  };
+  std::vector<Cand> cands;
+  std::vector<Pending> pending;
+  std::vector<scene::Scene> batch;
+  std::vector<std::vector<bool>> at_base;  // per candidate and grid strength: the baseline itself
+  for (const Effect* e : opt.effects) {
+    Cand c{e, {}, {}, e->baseline ? e->baseline(base) : e->off, 0, {}, {}};
+    c.r.log_scale = e->log_scale;
+    c.r.discrete = e->discrete;
+    at_base.emplace_back();
+    for (double s : e->grid(base, opt.grid_points)) {
+      c.r.strengths.push_back(s);
+      const bool is_base = e->log_scale ? std::abs(std::log(s / c.b)) < 1e-9 : std::abs(s - c.b) <= 1e-9 * (e->hi - e->lo);
+      c.r.mean.push_back(m0);
+      at_base.back().push_back(is_base);
+      if (is_base) continue;
+      const auto sc = scenes_for(with_effect(base, *e, s), opt.replicates, true);
+      pending.push_back({cands.size(), c.r.strengths.size() - 1, batch.size(), sc.size()});
+      batch.insert(batch.end(), sc.begin(), sc.end());
+    }
+    cands.push_back(std::move(c));
+  }
+  const auto results = sim.run(batch, "responses");
+
+  // The simulation noise: the within-group variance of every replicated group of this
+  // diagnosis (the baseline at each condition, and each effect strength at each calibration
+  // condition), weighted by its degrees of freedom and, with pool_noise, pooled over the
+  // conditions per observable (and profile point, speed). Why: the baseline alone has C (B - 1)
+  // degrees of freedom (6 on the fast-tier self-test, 70 with the responses); the responses of
+  // the seed-5 self-test (~180 degrees of freedom in all) showed the baseline's estimate 1.3-2.6x low for the layer's mean size, solid
+  // fraction and coverage and 1.5-3x high for others, even for effects that hardly act
+  // (base friction, stiffness), and a sigma 2x low makes chi^2 chase noise.
+  std::vector<double> ss(N, 0.0), dof(N, 0.0);
+  auto add_noise = [&](const std::vector<double>& s_i, const std::vector<int>& n_i) {
+    for (size_t i = 0; i < N; ++i)
+      if (n_i[i] >= 2 && std::isfinite(s_i[i])) {
+        ss[i] += (n_i[i] - 1) * s_i[i] * s_i[i];
+        dof[i] += n_i[i] - 1;
+      }
+  };
+  add_noise(sd, n0);
+  for (const auto& pd : pending) {
+    std::vector<double> m, s_i;
+    std::vector<int> n_i;
+    sim_stats(real, std::vector<RunObservables>(results.begin() + pd.first, results.begin() + pd.first + pd.count), m,
+              s_i, &n_i);
+    for (size_t i = 0; i < N; ++i)
+      if (!std::isfinite(m[i])) m[i] = m0[i];  // withheld conditions are not simulated here
+    cands[pd.cand].r.mean[pd.k] = m;
+    if (opt.noise_from_responses) add_noise(s_i, n_i);
+  }
+  if (opt.pool_noise) {  // one variance per observable (and profile point, speed) over the conditions
+    std::map<std::string, std::pair<double, double>> grp;
+    for (size_t i = 0; i < N; ++i) {
+      auto& p = grp[real.items[i].noise_group()];
+      p.first += ss[i];
+      p.second += dof[i];
+    }
+    for (size_t i = 0; i < N; ++i) {
+      const auto& p = grp[real.items[i].noise_group()];
+      ss[i] = p.first;
+      dof[i] = p.second;
+    }
+  }
+  double noise_dof_min = kNaN;
+  for (size_t i = 0; i < N; ++i) {
+    sd[i] = dof[i] > 0 ? std::sqrt(ss[i] / dof[i]) : 0.0;
+    if (valid[i] && !(dof[i] >= noise_dof_min)) noise_dof_min = dof[i];
   }
   auto err_of = [&](int reps) {
     std::vector<double> e(N);
@@ -242,6 +319,8 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
     return e;
   };
   const std::vector<double> e0 = err_of(opt.baseline_replicates), eR = err_of(opt.replicates);
+  for (size_t k = 0; k < cands.size(); ++k)
+    for (bool is_base : at_base[k]) cands[k].r.err.push_back(is_base ? e0 : eR);
   std::vector<double> z0(N, kNaN);
   for (size_t i = 0; i < N; ++i)
     if (valid[i]) z0[i] = z_score(y[i], sy[i], m0[i], e0[i]);
@@ -266,9 +345,14 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
   rep["n_calibration"] = n_cal;
   rep["n_withheld"] = n_held;
   rep["withheld"] = wdesc;
-  rep["noise_model"] = "sigma_sim = sd over " + std::to_string(opt.baseline_replicates) + " baseline seeds" +
-                       (opt.pool_noise ? " (variance pooled over the conditions per observable)" : "") +
-                       " / sqrt(replicates of the point)";
+  rep["noise_model"] = std::string("sigma_sim = sd / sqrt(replicates of the point); sd: the within-group spread of ") +
+                       (opt.noise_from_responses ? "every replicated simulation (the baseline's " +
+                                                       std::to_string(opt.baseline_replicates) + " seeds per condition and each effect strength's " +
+                                                       std::to_string(opt.replicates) + ")"
+                                                 : "the baseline's " + std::to_string(opt.baseline_replicates) + " seeds per condition") +
+                       (opt.pool_noise ? ", variance pooled over the conditions per observable" : "") +
+                       ", at least " + g(std::isfinite(noise_dof_min) ? noise_dof_min : 0) + " degrees of freedom per observation";
+  rep["noise_degrees_of_freedom_min"] = std::isfinite(noise_dof_min) ? noise_dof_min : 0.0;
   rep["attribution_misfit"] = hk > 0 ? "Huber, k = " + g(hk) + " (chi2 fields of attribution and confirmation hold its sum)"
                                      : std::string("chi^2");
 
@@ -317,16 +401,6 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
       {"by_region", groups([&](size_t i) { return find_observable(real.items[i].observable)->region; })}};
 
   // --- attribution
-  struct Cand {
-    const Effect* e;
-    Response r;
-    Fit fit;
-    double b;  // baseline strength
-    double bic_v;
-    std::vector<double> sig;
-    DetectionLimits detect;  // the strengths these data could tell from the baseline
-  };
-  std::vector<Cand> cands;
   // How far the data can see: noise alone gives the baseline's calibration chi^2 with
   // probability p; an effect is detectable where its signal reaches detect_s2 (stats.h).
   const double detect_s2 = detectable_signal2(n_cal);
@@ -337,37 +411,6 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
                   {"within_noise", p_noise > 0.05},
                   {"detectable_signal2", detect_s2},
                   {"detection_power", 0.8}};
-  // every effect's grid in one batch (so `jobs` simulations run at a time)
-  struct Pending {
-    size_t cand, k, first, count;
-  };
-  std::vector<Pending> pending;
-  std::vector<scene::Scene> batch;
-  for (const Effect* e : opt.effects) {
-    Cand c{e, {}, {}, e->baseline ? e->baseline(base) : e->off, 0, {}, {}};
-    c.r.log_scale = e->log_scale;
-    c.r.discrete = e->discrete;
-    for (double s : e->grid(base, opt.grid_points)) {
-      c.r.strengths.push_back(s);
-      const bool is_base = e->log_scale ? std::abs(std::log(s / c.b)) < 1e-9 : std::abs(s - c.b) <= 1e-9 * (e->hi - e->lo);
-      c.r.mean.push_back(m0);
-      c.r.err.push_back(is_base ? e0 : eR);
-      if (is_base) continue;
-      const auto sc = scenes_for(with_effect(base, *e, s), opt.replicates, true);
-      pending.push_back({cands.size(), c.r.strengths.size() - 1, batch.size(), sc.size()});
-      batch.insert(batch.end(), sc.begin(), sc.end());
-    }
-    cands.push_back(std::move(c));
-  }
-  const auto results = sim.run(batch, "responses");
-  for (const auto& pd : pending) {
-    std::vector<double> m, s_unused;
-    sim_stats(real, std::vector<RunObservables>(results.begin() + pd.first, results.begin() + pd.first + pd.count), m,
-              s_unused);
-    for (size_t i = 0; i < N; ++i)
-      if (!std::isfinite(m[i])) m[i] = m0[i];  // withheld conditions are not simulated here
-    cands[pd.cand].r.mean[pd.k] = m;
-  }
   for (Cand& c : cands) {
     std::vector<double> yy = y, ss = sy;
     for (size_t i = 0; i < N; ++i)

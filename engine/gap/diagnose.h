@@ -4,9 +4,10 @@
 // weight; confounded effects named), shrink (the best effect re-simulated at its fitted strength:
 // chi^2 before/after on calibration and withheld data; over-fitting flagged).
 //
-// Noise model: the baseline runs `baseline_replicates` (>= 2) seeds per condition; their spread
-// gives each observation's simulation standard deviation, used (divided by sqrt of the number of
-// replicates) as sigma_sim for every model point of that observation.
+// Noise model: the baseline runs `baseline_replicates` (>= 2) seeds per condition and each effect
+// strength `replicates`; their within-group spread, pooled, gives each observation's simulation
+// standard deviation, used (divided by sqrt of the number of replicates) as sigma_sim for every
+// model point of that observation.
 #pragma once
 #include <string>
 #include <vector>
@@ -43,6 +44,10 @@ struct DiagnoseOptions {
   // The baseline variance of an observable pooled over the conditions (stats.h pooled_sd):
   // C (B - 1) degrees of freedom instead of B - 1 per point.
   bool pool_noise = true;
+  // The noise also pools the replicates of every response grid point (each effect strength at
+  // each calibration condition), weighted by degrees of freedom: ~30x the baseline's degrees of
+  // freedom on the fast tier. false: the baseline's seeds alone (before session 10).
+  bool noise_from_responses = true;
   // Leading candidates re-simulated at their fitted strengths before one is blamed (0 = blame
   // the best interpolated fit unconfirmed); only with resimulate_shrink.
   int confirm_candidates = 3;
@@ -82,6 +87,6 @@ void check_condition(const scene::Scene& base, double gap_over_D, double speed, 
 // Observations -> the simulated mean and sd at each observation from replicate runs
 // (missing values are NaN).
 void sim_stats(const Observations& o, const std::vector<RunObservables>& runs, std::vector<double>& mean,
-               std::vector<double>& sd);
+               std::vector<double>& sd, std::vector<int>* count = nullptr);
 
 }  // namespace spreadlab::gap

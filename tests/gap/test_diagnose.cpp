@@ -65,8 +65,8 @@ gap::Observations truth(Mock& m, const scene::Scene& s, const std::vector<double
 }
 
 // Data at gap 2.0 D made with some of both effects, so that either alone explains part of the
-// gap (with 2 seeds per response point about equally: chi^2 24.9 and 25.8 against the
-// baseline's 42.7).
+// gap (with 2 seeds per response point about equally: chi^2 23.5 and 24.3 against the
+// baseline's 42.6, the noise pooled over every replicated simulation).
 gap::Observations both_effects_truth(Mock& m, const scene::Scene& s) {
   const scene::Scene both = gap::with_effect(gap::with_effect(s, *gap::find_effect("cohesion"), 3.0),
                                              *gap::find_effect("rolling_resistance"), 0.1);
@@ -170,6 +170,77 @@ TEST(Diagnose, IdenticalSignaturesAreReportedAsConfounded) {
 // not distinguished even where its signature differs; one beyond it is not. The mock is seeded
 // by the scene, so the same data give the same fits and the threshold can be set either side
 // of the measured delta chi^2.
+// A simulator whose replicate spread is known exactly: seed offset r = 0, 1, 2 of a group gives
+// value + d (r - 1), so each group of three seeds has sd d: d_base for the baseline (cohesion x1,
+// no rolling), d_eff for every effect strength.
+class KnownSpread : public gap::Simulator {
+ public:
+  KnownSpread(double d_base, double d_eff) : db_(d_base), de_(d_eff) {}
+  std::vector<gap::RunObservables> run(const std::vector<scene::Scene>& scenes, const std::string&) override {
+    std::vector<gap::RunObservables> out;
+    for (const auto& s : scenes) {
+      const double lc = std::log(s.num("material.cohesion_multiplier")), r = s.num("material.rolling_friction");
+      const bool at_base = std::abs(lc) < 1e-12 && r == 0;
+      const double off = static_cast<double>((s.integer("run.seed") - 1) % 1000) - 1.0;  // -1, 0, +1
+      gap::RunObservables o;
+      o.gap_over_D = s.num("blade.gap_over_D");
+      o.speed = s.num("blade.speed");
+      o.scalar["layer_solid_fraction"] = 0.4 - 0.02 * lc - 0.3 * r + (at_base ? db_ : de_) * off;
+      o.scalar["coverage"] = 0.9 - 0.01 * lc + 0.2 * r + (at_base ? db_ : de_) * off;
+      out.push_back(o);
+    }
+    return out;
+  }
+
+ private:
+  double db_, de_;
+};
+
+TEST(Diagnose, SimulationNoisePoolsEveryReplicatedGroupWeightedByDegreesOfFreedom) {
+  const scene::Scene s = base();
+  gap::Observations real;
+  for (const char* ob : {"layer_solid_fraction", "coverage"})
+    for (double gp : {1.5, 2.5}) {
+      gap::Observation o;
+      o.observable = ob;
+      o.gap_over_D = gp;
+      o.speed = 0.08;
+      o.value = std::string(ob) == "coverage" ? 0.88 : 0.38;
+      o.sigma = 0.02;
+      real.items.push_back(o);
+    }
+  gap::DiagnoseOptions o;
+  o.effects = two();  // cohesion x 0.5, 2.83, 8 and rolling 0.15, 0.3 besides the baseline
+  o.grid_points = 2;
+  o.replicates = 3;
+  o.baseline_replicates = 3;
+  o.withhold = "gap_over_D=2.5";  // the responses run on 1.5 D only
+  o.confirm_candidates = 0;
+  o.resimulate_shrink = false;
+  const double db = 0.01, de = 0.04;
+  KnownSpread sim(db, de);
+  auto sim_sigma = [&](const gap::Diagnosis& d) {
+    std::vector<double> v;
+    for (const auto& l : d.report["localization"]) v.push_back(l["sim_sigma"].get<double>());
+    return v;
+  };
+  // degrees of freedom per observable: the baseline 2 per condition x 2 conditions = 4, the
+  // responses 2 per strength x 5 strengths x 1 calibration condition = 10
+  const double pooled = std::sqrt((4 * db * db + 10 * de * de) / 14.0);
+  const gap::Diagnosis d = gap::diagnose(real, s, o, sim);
+  for (double e : sim_sigma(d)) EXPECT_NEAR(e, pooled / std::sqrt(3.0), 1e-12);
+  EXPECT_EQ(d.report["noise_degrees_of_freedom_min"].get<double>(), 14.0);
+  o.noise_from_responses = false;  // the baseline's seeds alone
+  const gap::Diagnosis d0 = gap::diagnose(real, s, o, sim);
+  for (double e : sim_sigma(d0)) EXPECT_NEAR(e, db / std::sqrt(3.0), 1e-12);
+  EXPECT_EQ(d0.report["noise_degrees_of_freedom_min"].get<double>(), 4.0);
+  o.pool_noise = false;  // per condition: 1.5 D pools its responses, 2.5 D has the baseline only
+  o.noise_from_responses = true;
+  for (const auto& l : gap::diagnose(real, s, o, sim).report["localization"])
+    EXPECT_NEAR(l["sim_sigma"].get<double>(),
+                (l["gap_over_D"].get<double>() < 2 ? std::sqrt((2 * db * db + 10 * de * de) / 12.0) : db) / std::sqrt(3.0), 1e-12);
+}
+
 TEST(Diagnose, NearTiedFitsAreReportedAsNotDistinguishedAndOnlyWithinTheThreshold) {
   Mock sim;
   const scene::Scene s = base();
@@ -181,9 +252,10 @@ TEST(Diagnose, NearTiedFitsAreReportedAsNotDistinguishedAndOnlyWithinTheThreshol
   o.confirm_candidates = 0;  // the fits alone decide here
   o.tie_delta_chi2 = 0;      // off: the two signatures differ, nothing confounded
   const gap::Diagnosis d0 = gap::diagnose(real, s, o, sim);
-  ASSERT_EQ(d0.best_effect, "rolling_resistance");
+  // which of the two wins the near-tie is the noise's choice; the rule must report the other
+  ASSERT_TRUE(d0.best_effect == "rolling_resistance" || d0.best_effect == "cohesion") << d0.best_effect;
   EXPECT_TRUE(d0.confounded_with.empty());
-  const std::string other = "cohesion";
+  const std::string other = d0.best_effect == "cohesion" ? "rolling_resistance" : "cohesion";
   double best_chi2 = 0, other_chi2 = 0, base_chi2 = 0;
   for (const auto& a : d0.report["attribution"]) {
     if (a["effect"] == "none") base_chi2 = a["chi2"];
@@ -194,9 +266,9 @@ TEST(Diagnose, NearTiedFitsAreReportedAsNotDistinguishedAndOnlyWithinTheThreshol
   std::printf("near-tie test: chi2 %s %.4g, %s %.4g, baseline %.4g\n", d0.best_effect.c_str(), best_chi2,
               other.c_str(), other_chi2, base_chi2);
   ASSERT_GT(dchi2, 0.0);
-  o.tie_delta_chi2 = 0.99 * dchi2;  // just short of rolling's fit
+  o.tie_delta_chi2 = 0.99 * dchi2;  // just short of the other's fit
   EXPECT_TRUE(gap::diagnose(real, s, o, sim).confounded_with.empty());
-  o.tie_delta_chi2 = 1.01 * dchi2;  // just beyond: rolling is reported beside cohesion, with why
+  o.tie_delta_chi2 = 1.01 * dchi2;  // just beyond: the other is reported beside the best, with why
   const gap::Diagnosis d1 = gap::diagnose(real, s, o, sim);
   EXPECT_EQ(d1.best_effect, d0.best_effect);
   ASSERT_EQ(d1.confounded_with.size(), 1u);
