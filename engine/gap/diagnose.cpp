@@ -273,9 +273,10 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
   // condition), weighted by its degrees of freedom and, with pool_noise, pooled over the
   // conditions per observable (and profile point, speed). Why: the baseline alone has C (B - 1)
   // degrees of freedom (6 on the fast-tier self-test, 70 with the responses); the responses of
-  // the seed-5 self-test (~180 degrees of freedom in all) showed the baseline's estimate 1.3-2.6x low for the layer's mean size, solid
-  // fraction and coverage and 1.5-3x high for others, even for effects that hardly act
-  // (base friction, stiffness), and a sigma 2x low makes chi^2 chase noise.
+  // the seed-5 self-test (~180 degrees of freedom in all) showed the baseline's estimate 1.3-2.6x
+  // low for the layer's mean size, solid fraction and coverage and 1.5-3x high for others, even
+  // for effects that hardly act (base friction, stiffness), and a sigma 2x low makes chi^2 chase
+  // noise.
   std::vector<double> ss(N, 0.0), dof(N, 0.0);
   auto add_noise = [&](const std::vector<double>& s_i, const std::vector<int>& n_i) {
     for (size_t i = 0; i < N; ++i)
