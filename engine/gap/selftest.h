@@ -22,7 +22,10 @@ struct SelftestOptions {
   // is shared by every gap of a seed, so a gap costs only the spreading).
   std::vector<double> gaps{1.5, 2.5, 2.0};
   double speed = 0.08;
-  int truth_replicates = 2;             // seeds of each hidden-truth simulation
+  // Seeds of each hidden-truth simulation: the repeats of the synthetic experiment per
+  // condition. 3 since session 10 (seed 5, the same responses: 7 of 10 named against 5 with 2;
+  // two repeats pooled over three gaps give the truth's spread 3 degrees of freedom).
+  int truth_replicates = 3;
   double noise_rel = 0.03;              // measurement noise: relative sd ...
   // the truth's repeatability pooled over the gaps (combine_runs' pool_spread), as `gap observe
   // --pool-spread` gives a user with few repeats per condition
