@@ -41,8 +41,8 @@ struct DiagnoseOptions {
   // support both about equally (Burnham & Anderson's delta < 2 rule). Candidates whose fit
   // failed confirmation, or that do not beat the baseline, are never tied. <= 0 turns it off.
   double tie_delta_chi2 = 2.0;
-  // The baseline variance of an observable pooled over the conditions (stats.h pooled_sd):
-  // C (B - 1) degrees of freedom instead of B - 1 per point.
+  // The simulation variance of an observable pooled over the conditions (weighted by degrees
+  // of freedom): C (B - 1) degrees of freedom from the baseline instead of B - 1 per point.
   bool pool_noise = true;
   // The noise also pools the replicates of every response grid point (each effect strength at
   // each calibration condition), weighted by degrees of freedom: ~30x the baseline's degrees of
