@@ -236,7 +236,8 @@ TEST(Diagnose, SimulationNoisePoolsEveryReplicatedGroupWeightedByDegreesOfFreedo
   EXPECT_EQ(d0.report["noise_degrees_of_freedom_min"].get<double>(), 4.0);
   o.pool_noise = false;  // per condition: 1.5 D pools its responses, 2.5 D has the baseline only
   o.noise_from_responses = true;
-  for (const auto& l : gap::diagnose(real, s, o, sim).report["localization"])
+  const gap::Diagnosis d1 = gap::diagnose(real, s, o, sim);  // kept: the loop reads into it
+  for (const auto& l : d1.report["localization"])
     EXPECT_NEAR(l["sim_sigma"].get<double>(),
                 (l["gap_over_D"].get<double>() < 2 ? std::sqrt((2 * db * db + 10 * de * de) / 12.0) : db) / std::sqrt(3.0), 1e-12);
 }
