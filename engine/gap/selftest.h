@@ -23,9 +23,9 @@ struct SelftestOptions {
   std::vector<double> gaps{1.5, 2.5, 2.0};
   double speed = 0.08;
   // Seeds of each hidden-truth simulation: the repeats of the synthetic experiment per
-  // condition. 3 since session 10 (seed 5, the same responses: 7 of 10 named against 5 with 2;
-  // two repeats pooled over three gaps give the truth's spread 3 degrees of freedom).
-  int truth_replicates = 3;
+  // condition. 3 named more on seed 5 (7 of 10 against 5, the same responses) but not on seed 6
+  // (4 of 10), and cold it took 31.5 min (303 simulations) against the 30: 2 stays.
+  int truth_replicates = 2;
   double noise_rel = 0.03;              // measurement noise: relative sd ...
   // the truth's repeatability pooled over the gaps (combine_runs' pool_spread), as `gap observe
   // --pool-spread` gives a user with few repeats per condition
