@@ -309,11 +309,12 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
       dof[i] = p.second;
     }
   }
-  double noise_dof_min = kNaN;
+  double noise_dof_min = HUGE_VAL;  // the fewest degrees of freedom behind a simulated observation
   for (size_t i = 0; i < N; ++i) {
     sd[i] = dof[i] > 0 ? std::sqrt(ss[i] / dof[i]) : 0.0;
-    if (valid[i] && !(dof[i] >= noise_dof_min)) noise_dof_min = dof[i];
+    if (valid[i]) noise_dof_min = std::min(noise_dof_min, dof[i]);
   }
+  if (!std::isfinite(noise_dof_min)) noise_dof_min = 0;  // nothing simulated
   auto err_of = [&](int reps) {
     std::vector<double> e(N);
     for (size_t i = 0; i < N; ++i) e[i] = sd[i] / std::sqrt(static_cast<double>(reps));
@@ -352,8 +353,8 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
                                                        std::to_string(opt.replicates) + ")"
                                                  : "the baseline's " + std::to_string(opt.baseline_replicates) + " seeds per condition") +
                        (opt.pool_noise ? ", variance pooled over the conditions per observable" : "") +
-                       ", at least " + g(std::isfinite(noise_dof_min) ? noise_dof_min : 0) + " degrees of freedom per observation";
-  rep["noise_degrees_of_freedom_min"] = std::isfinite(noise_dof_min) ? noise_dof_min : 0.0;
+                       ", at least " + g(noise_dof_min) + " degrees of freedom per observation";
+  rep["noise_degrees_of_freedom_min"] = noise_dof_min;
   rep["attribution_misfit"] = hk > 0 ? "Huber, k = " + g(hk) + " (chi2 fields of attribution and confirmation hold its sum)"
                                      : std::string("chi^2");
 
