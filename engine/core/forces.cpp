@@ -263,25 +263,54 @@ void compute_contacts(const Model& m, State& s) {
   }
 }
 
-void reduce_clump(const Model& m, State& s, size_t c) {
+namespace {
+// gravity and the spheres' contact forces: the part of the sums without body forces
+ClumpLoad contact_load(const Model& m, const State& s, size_t c) {
   const double mass = m.types[static_cast<size_t>(s.clump_type[c])].mass;
   Vec3 F = mass * m.stepping.gravity, T;
   for (int i = s.clump_first_sphere[c]; i < s.clump_first_sphere[c + 1]; ++i) {
     F += s.sphere_force[i];
     T += cross(s.sphere_offset[i], s.sphere_force[i]) + s.sphere_torque[i];
   }
+  return {F, T};
+}
+}  // namespace
+
+ClumpLoad reduce_clump(const Model& m, State& s, size_t c) {
+  ClumpLoad L = contact_load(m, s, c);
   if (!m.body_forces.empty()) {
     const body::Body b{m.types[static_cast<size_t>(s.clump_type[c])].d_v, s.vel[c], s.omega[c]};
-    for (const auto& f : m.body_forces) f.fn(m.air, b, F, T);
+    for (const auto& f : m.body_forces) f.fn(m.air, b, L.force, L.torque);
   }
-  s.force[c] = F;
-  s.torque[c] = T;
+  if (stores_clump_load(m)) {
+    s.force[c] = L.force;
+    s.torque[c] = L.torque;
+  }
+  return L;
 }
 
 void reduce_to_clumps(const Model& m, State& s) {
   const size_t nc = s.n_clumps();
 #pragma omp parallel for schedule(static)
   for (size_t c = 0; c < nc; ++c) reduce_clump(m, s, c);
+}
+
+ClumpLoad kick_load(const Model& m, const State& s, size_t c) {
+  if (stores_clump_load(m)) return {s.force[c], s.torque[c]};
+  return contact_load(m, s, c);
+}
+
+void size_clump_loads(const Model& m, State& s) {
+  const size_t n = stores_clump_load(m) ? s.n_clumps() : 0;
+  if (s.force.size() == n && s.torque.size() == n) return;
+  if (n == 0) {
+    std::vector<Vec3>().swap(s.force);
+    std::vector<Vec3>().swap(s.torque);
+    return;
+  }
+  s.force.assign(n, {});
+  s.torque.assign(n, {});
+  reduce_to_clumps(m, s);
 }
 
 }  // namespace spreadlab

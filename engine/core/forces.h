@@ -4,6 +4,8 @@
 #pragma once
 #include <cstddef>
 
+#include "engine/core/vec3.h"
+
 namespace spreadlab {
 
 struct Model;
@@ -12,9 +14,21 @@ struct State;
 // Writes nb.f/tj/touching/hist, sphere_force, sphere_torque, walls. Called inside a
 // parallel region, the team shares the work (every thread must call it); outside, it opens one.
 void compute_contacts(const Model& model, State& state);
-// Writes force (incl. gravity and body forces) and torque of every clump from its spheres.
+// The total force (N, incl. gravity) and torque (N m, about the centre of mass) on a clump.
+struct ClumpLoad {
+  Vec3 force, torque;
+};
+// The sums onto clump c of its spheres' contact forces and torques, with gravity and the body
+// forces; kept in State::force/torque where stores_clump_load (model.h).
+ClumpLoad reduce_clump(const Model& model, State& state, size_t c);
+// reduce_clump for every clump (the stored loads, where they are stored).
 void reduce_to_clumps(const Model& model, State& state);
-// reduce_to_clumps for clump c alone (World::step fuses it with the second half-kick).
-void reduce_clump(const Model& model, State& state, size_t c);
+// The load of the last sums, for the first half-kick: the stored one, or (no body forces) the
+// spheres' forces summed again, bit for bit as reduce_clump summed them. Call before the
+// clump's sphere offsets are updated (the sums' lever arms are those of the forces' step).
+ClumpLoad kick_load(const Model& model, const State& state, size_t c);
+// Sizes State::force/torque to the model: one per clump where stores_clump_load (filled by
+// reduce_to_clumps from the sphere forces when they were missing), none otherwise.
+void size_clump_loads(const Model& model, State& state);
 
 }  // namespace spreadlab

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "engine/core/forces.h"
 #include "engine/core/model.h"
 #include "engine/core/state.h"
 
@@ -53,8 +54,9 @@ void first_half_clump(const Model& m, State& s, size_t c) {
   const double dt = m.stepping.dt, h = 0.5 * dt;
   const double width = m.domain.periodic_y ? m.domain.width : 0.0;
   const ClumpType& t = m.types[static_cast<size_t>(s.clump_type[c])];
-  s.vel[c] += (h * t.inv_mass) * s.force[c];
-  s.angmom[c] += h * s.torque[c];
+  const ClumpLoad L = kick_load(m, s, c);
+  s.vel[c] += (h * t.inv_mass) * L.force;
+  s.angmom[c] += h * L.torque;
   Vec3 p = s.pos[c] + dt * s.vel[c];
   if (width > 0) {
     if (p.y < 0) p.y += width;
@@ -78,11 +80,11 @@ void first_half_clump(const Model& m, State& s, size_t c) {
   s.omega[c] = omega_of(q, s.angmom[c], t);
 }
 
-void second_half_clump(const Model& m, State& s, size_t c) {
+void second_half_clump(const Model& m, State& s, size_t c, const ClumpLoad& L) {
   const double h = 0.5 * m.stepping.dt;
   const ClumpType& t = m.types[static_cast<size_t>(s.clump_type[c])];
-  s.vel[c] += (h * t.inv_mass) * s.force[c];
-  s.angmom[c] += h * s.torque[c];
+  s.vel[c] += (h * t.inv_mass) * L.force;
+  s.angmom[c] += h * L.torque;
   s.omega[c] = omega_of(s.quat[c], s.angmom[c], t);
 }
 
@@ -105,7 +107,7 @@ void integrate_first_half(const Model& m, State& s) {
 void integrate_second_half(const Model& m, State& s) {
   const size_t nc = s.n_clumps();
 #pragma omp parallel for schedule(static)
-  for (size_t c = 0; c < nc; ++c) second_half_clump(m, s, c);
+  for (size_t c = 0; c < nc; ++c) second_half_clump(m, s, c, kick_load(m, s, c));
   s.time += m.stepping.dt;
   ++s.step;
 }

@@ -11,11 +11,13 @@ namespace spreadlab {
 
 struct Model;
 struct State;
+struct ClumpLoad;
 
 // First half-kick with the current forces, drift of positions and orientations by dt, and the
 // angular velocities for the new orientation. Wraps y into [0, width) when periodic.
 void integrate_first_half(const Model& model, State& state);
-// Second half-kick with the new forces; updates the angular velocities; advances time.
+// Second half-kick with the new forces (the last sums: kick_load); updates the angular
+// velocities; advances time.
 void integrate_second_half(const Model& model, State& state);
 // omega from angular momentum and orientation, for every clump (used after setup too).
 void update_omega(const Model& model, State& state);
@@ -26,6 +28,7 @@ void update_spheres(const Model& model, State& state);
 // above are loops over these).
 void first_half_clump(const Model& model, State& state, size_t c);
 void spheres_clump(const Model& model, State& state, size_t c);
-void second_half_clump(const Model& model, State& state, size_t c);  // time is not advanced
+// with the load the force stage just summed (reduce_clump); time is not advanced
+void second_half_clump(const Model& model, State& state, size_t c, const ClumpLoad& load);
 
 }  // namespace spreadlab

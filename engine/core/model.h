@@ -115,6 +115,11 @@ struct Model {
 // Whether the neighbour list stores the torque on j per entry (NeighbourList::tj): a rolling
 // torque cannot be recomputed from the force alone; otherwise only when asked for.
 inline bool stores_pair_torque(const Model& m) { return m.law.rolling != nullptr || m.stepping.store_pair_torque; }
+// Whether the clumps keep their force and torque from one step's sums to the next step's first
+// half-kick (State::force, torque; 48 B per clump): only with body forces, which depend on the
+// velocity at the time of the sums (the second half-kick then changes it). Without them the
+// first half-kick sums its spheres' forces again, in the same operations: the same bits.
+inline bool stores_clump_load(const Model& m) { return !m.body_forces.empty(); }
 
 // Effective pair parameters for materials a and b (physics.md section 3); restitution,
 // friction, rolling friction: the mean of the two; gamma: sqrt(gamma_a gamma_b).

@@ -142,8 +142,10 @@ void permute_clumps(const Model&, State& s, const std::vector<uint32_t>& order) 
   gather(s.vel, order);
   gather(s.angmom, order);
   gather(s.omega, order);
-  gather(s.force, order);
-  gather(s.torque, order);
+  if (!s.force.empty()) {  // stored only with body forces (stores_clump_load)
+    gather(s.force, order);
+    gather(s.torque, order);
+  }
   s.clump_first_sphere = std::move(first);
 
   gather(s.sphere_radius, sfrom);

@@ -36,8 +36,10 @@ struct State {
   std::vector<Vec3> vel;                // m/s (integrate)
   std::vector<Vec3> angmom;             // kg m^2/s, angular momentum, world frame (integrate)
   std::vector<Vec3> omega;              // rad/s, angular velocity, world frame (integrate)
-  std::vector<Vec3> force;              // N, total force incl. gravity (reduce_to_clumps)
-  std::vector<Vec3> torque;             // N m, about the centre of mass (reduce_to_clumps)
+  // N, total force incl. gravity, and N m, torque about the centre of mass (reduce_to_clumps),
+  // kept for the next first half-kick only where stores_clump_load (body forces); else empty
+  std::vector<Vec3> force;
+  std::vector<Vec3> torque;
 
   // --- spheres (size n_spheres) ---
   std::vector<int> sphere_clump;        // owning clump (setup)

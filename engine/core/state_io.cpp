@@ -11,12 +11,15 @@ namespace spreadlab {
 
 namespace {
 constexpr char kMagic[8] = {'S', 'P', 'L', 'S', 'T', 'A', 'T', 'E'};
-constexpr uint32_t kVersion = 5;  // 2: no per-entry torque on i (nb.ti); 3: wall keys,
+constexpr uint32_t kVersion = 6;  // 2: no per-entry torque on i (nb.ti); 3: wall keys,
                                   // histories and rolling springs in separate arrays, the
                                   // springs only where the law has a rolling model; 4: wall
                                   // slots only for the spheres that touch a wall (WallSlots);
                                   // 5: the torque on j (nb.tj) only with a rolling model
-                                  // (empty otherwise; rev_i is not stored, rebuilt on read)
+                                  // (empty otherwise; rev_i is not stored, rebuilt on read);
+                                  // 6: the clumps' force and torque only with body forces
+                                  // (stores_clump_load; empty otherwise, read files of 1-5
+                                  // keep theirs until World::prepare/set_ready sizes them)
 
 // A contact history and a wall slot as versions 1 and 2 stored them (56 and 64 bytes)
 struct HistoryV2 {

@@ -31,8 +31,6 @@ int World::add_clump(int type, const Vec3& pos, const Quat& q, const Vec3& vel, 
   const Vec3 wb = rotate_inv(qn, omega);
   s.angmom.push_back(rotate(qn, Vec3{t.inertia.x * wb.x, t.inertia.y * wb.y, t.inertia.z * wb.z}));
   s.omega.push_back(omega);
-  s.force.push_back({});
-  s.torque.push_back({});
   for (size_t k = 0; k < t.shape.centres.size(); ++k) {
     s.sphere_clump.push_back(c);
     s.sphere_radius.push_back(t.shape.radii[k]);
@@ -66,7 +64,13 @@ void World::prepare() {
   state_.nb.touching = touching;
   state_.walls = walls;
   state_.nb.roll = roll;
+  size_clump_loads(model_, state_);
   reduce_to_clumps(model_, state_);
+  ready_ = true;
+}
+
+void World::set_ready() {
+  size_clump_loads(model_, state_);
   ready_ = true;
 }
 
@@ -113,8 +117,7 @@ void World::step() {
     compute_contacts(m, s);  // the team shares it
 #pragma omp for schedule(static) reduction(max : bad)
     for (size_t c = 0; c < nc; ++c) {
-      reduce_clump(m, s, c);
-      second_half_clump(m, s, c);
+      second_half_clump(m, s, c, reduce_clump(m, s, c));
       const double v2 = norm2(s.vel[c]);
       if (!(v2 <= vmax2) || !std::isfinite(s.pos[c].x + s.pos[c].y + s.pos[c].z))
         bad = std::max(bad, static_cast<long>(c));

@@ -38,7 +38,9 @@ class World {
   // Declares that State (loaded from a checkpoint or cache) already holds the forces and
   // contact history of its positions. Re-evaluating them instead would advance the tangential
   // springs a second time and break bit-identical resumes.
-  void set_ready() { ready_ = true; }
+  // (A state without the clumps' stored loads that the model needs gets them summed from its
+  // sphere forces: size_clump_loads.)
+  void set_ready();
   bool ready() const { return ready_; }
 
   // Thread-safe blade commands, applied at the start of the next step.
