@@ -27,14 +27,22 @@ struct FastEval {
   }
 };
 
+// The changes of pair-slot ownership one thread's rows found, for PairSlots::apply_pending.
+struct RowSlotChanges {
+  std::vector<PairSlots::New> take;
+  std::vector<uint32_t> release;
+};
+
 // Sphere-sphere contacts of row i of the neighbour list. The force and torque on sphere i are
-// summed here in row order (into sphere_force/torque[i]); the force on j (-f) and the torque on
-// j are left in the entry's slot for the gather. Entries that do not touch write nothing: their
-// history is already clear (touching == 0 and no bond => History{}), so a far entry costs one
-// distance test.
+// summed here in row order (into sphere_force/torque[i]); the force on j (-f) is left in the
+// entry's slot for the gather (and the torque on j, where it is stored). Entries that do not
+// touch write nothing: their history is already clear (no slot: History{}), so a far entry
+// costs one distance test. An entry that begins to touch (or to hold a bond) has no slot yet:
+// its history and force go to `changes`, and apply_pending gives it one before the gather.
 template <class Eval>
-void pair_row(const Model& m, State& s, size_t i, double width, const Eval& eval) {
+void pair_row(const Model& m, State& s, size_t i, double width, const Eval& eval, RowSlotChanges& changes) {
   NeighbourList& nb = s.nb;
+  PairSlots& ps = nb.slots;
   const int ci = s.sphere_clump[i];
   const ClumpType& ti = m.types[static_cast<size_t>(s.clump_type[ci])];
   const double ri = s.sphere_radius[i];
@@ -49,11 +57,12 @@ void pair_row(const Model& m, State& s, size_t i, double width, const Eval& eval
     Vec3 d = pi - s.sphere_pos[j];
     d.y = min_image(d.y, width);
     const double dist2 = norm2(d), sum = ri + rj;
-    contact::History& h = nb.hist[k];
+    const uint32_t slot = ps.of[k];  // a slot: touching or bonded
     if (dist2 >= (sum + range) * (sum + range) || dist2 <= 0) {
-      if (nb.touching[k] || h.bonded) {
+      if (slot) {
         nb.touching[k] = 0;
-        h = contact::History{};
+        ps.of[k] = 0;
+        changes.release.push_back(slot);
         if (springs) nb.roll[k] = {};
       }
       continue;
@@ -76,14 +85,24 @@ void pair_row(const Model& m, State& s, size_t i, double width, const Eval& eval
     g.mstar = ti.mass * tj.mass / (ti.mass + tj.mass);
     g.dt = m.stepping.dt;
     Vec3 F, M;
-    if (eval(m.pair(ti.material, tj.material), g, g.Rstar, h, springs ? &nb.roll[k] : nullptr, F, M)) {
+    contact::History h = slot ? ps.hist[slot - 1] : contact::History{};
+    const bool act = eval(m.pair(ti.material, tj.material), g, g.Rstar, h, springs ? &nb.roll[k] : nullptr, F, M);
+    nb.touching[k] = act ? 1 : 0;
+    if (act) {
       Fi += F;
       Ti += cross(li, F) + M;
-      nb.f[k] = F;
       if (store_tj) nb.tj[k] = cross(lj, -F) - M;  // else M == 0: recomputed in the gather
-      nb.touching[k] = 1;
-    } else {
-      nb.touching[k] = 0;
+    }
+    if (act || h.bonded) {  // keeps (or takes) a slot
+      if (slot) {
+        ps.hist[slot - 1] = h;
+        if (act) ps.f[slot - 1] = F;
+      } else {
+        changes.take.push_back({k, h, act ? F : Vec3{}});
+      }
+    } else if (slot) {  // let go: its history is clear now
+      ps.of[k] = 0;
+      changes.release.push_back(slot);
     }
   }
   s.sphere_force[i] = Fi;
@@ -190,15 +209,31 @@ WallOwnership wall_sphere(const Model& m, State& s, size_t i, Vec3& F, Vec3& T, 
   return any ? WallOwnership::Take : WallOwnership::Keep;
 }
 
-// Every thread of the team calls this: rows (dynamic), barrier, gather (static), then the
-// changes of wall-slot ownership collected and applied by one thread.
+// Every thread of the team calls this: rows (dynamic), the pair slots handed out by one thread,
+// gather (static), then the changes of wall-slot ownership collected and applied by one thread.
 template <class Eval>
 void contacts_team(const Model& m, State& s, const Eval& eval) {
   const size_t n = s.n_spheres();
   const double width = m.domain.periodic_y ? m.domain.width : 0.0;
   NeighbourList& nb = s.nb;
-#pragma omp for schedule(dynamic, 128)
-  for (size_t i = 0; i < n; ++i) pair_row(m, s, i, width, eval);
+  {
+    RowSlotChanges changes;
+#pragma omp for schedule(dynamic, 128) nowait
+    for (size_t i = 0; i < n; ++i) pair_row(m, s, i, width, eval, changes);
+    if (!changes.take.empty() || !changes.release.empty()) {
+#pragma omp critical(spreadlab_pair_slots)
+      {
+        PairSlots& ps = nb.slots;
+        ps.pending_new.insert(ps.pending_new.end(), changes.take.begin(), changes.take.end());
+        ps.pending_release.insert(ps.pending_release.end(), changes.release.begin(), changes.release.end());
+      }
+    }
+  }
+  // every row done; one thread hands the slots out (sorted: the layout does not depend on the
+  // threads), and the gather waits for it (it reads the new contacts' forces from their slots)
+#pragma omp barrier
+#pragma omp single
+  nb.slots.apply_pending();
   // gather: row entries (summed in pair_row, sphere is i) then transposed entries (sphere is
   // j), then walls: a fixed order whatever the thread count
   WallSlotSet scratch;
@@ -211,8 +246,9 @@ void contacts_team(const Model& m, State& s, const Eval& eval) {
     for (uint32_t q = nb.rev_start[i]; q < nb.rev_start[i + 1]; ++q) {
       const uint32_t k = nb.rev_k[q];
       if (!nb.touching[k]) continue;
-      F -= nb.f[k];
-      T += store_tj ? nb.tj[k] : torque_on_j(s, nb.rev_i[q], i, width, nb.f[k]);
+      const Vec3& f = nb.force(k);
+      F -= f;
+      T += store_tj ? nb.tj[k] : torque_on_j(s, nb.rev_i[q], i, width, f);
     }
     switch (wall_sphere(m, s, i, F, T, eval, scratch)) {
       case WallOwnership::Keep: break;

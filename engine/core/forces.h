@@ -11,7 +11,7 @@ namespace spreadlab {
 struct Model;
 struct State;
 
-// Writes nb.f/tj/touching/hist, sphere_force, sphere_torque, walls. Called inside a
+// Writes nb.slots/tj/touching, sphere_force, sphere_torque, walls. Called inside a
 // parallel region, the team shares the work (every thread must call it); outside, it opens one.
 void compute_contacts(const Model& model, State& state);
 // The total force (N, incl. gravity) and torque (N m, about the centre of mass) on a clump.

@@ -165,7 +165,7 @@ bool update_neighbours(const Model& model, State& s, bool force_rebuild) {
   for (size_t i = 0; i < n; ++i) start[i + 1] += start[i];
   // pass 2: fill, sort each row, carry the history over from the old row (both sorted by j)
   std::vector<uint32_t> jj(start[n]);
-  std::vector<contact::History> hist(start[n]);
+  std::vector<uint32_t> slot(start[n], 0u);  // the old entries' slots (the pool stays)
   std::vector<uint8_t> touching(start[n], 0);
   const bool springs = model.law.rolling != nullptr;
   const bool old_springs = springs && nb.roll.size() == nb.j.size();
@@ -185,19 +185,19 @@ bool update_neighbours(const Model& model, State& s, bool force_rebuild) {
     for (uint32_t k = start[i]; k < start[i + 1] && o < oe; ++k) {
       while (o < oe && nb.j[o] < jj[k]) ++o;
       if (o < oe && nb.j[o] == jj[k]) {
-        hist[k] = nb.hist[o];
+        slot[k] = nb.slots.of[o];  // an entry without a slot has History{}
         if (old_springs) roll[k] = nb.roll[o];
-        touching[k] = nb.touching[o];  // an entry with touching == 0 and no bond has History{}
+        touching[k] = nb.touching[o];
       }
     }
   }
   nb.start = std::move(start);
   nb.j = std::move(jj);
-  nb.hist = std::move(hist);
+  nb.slots.of = std::move(slot);
+  nb.slots.compact();  // the slots of dropped entries (none touch) go; the rest in entry order
   nb.touching = std::move(touching);
   nb.roll = std::move(roll);
   const size_t m = nb.j.size();
-  nb.f.assign(m, {});
   if (stores_pair_torque(model)) nb.tj.assign(m, {});
   else std::vector<Vec3>().swap(nb.tj);  // freed, not only emptied (forces.cpp recomputes it)
   build_reverse_index(nb, n);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "engine/contact/law.h"
+#include "engine/core/pair_slots.h"
 #include "engine/core/vec3.h"
 
 namespace spreadlab {
@@ -19,17 +20,19 @@ struct State;
 struct NeighbourList {
   std::vector<uint32_t> start;       // size n_spheres + 1: row i is [start[i], start[i+1])
   std::vector<uint32_t> j;           // partner sphere of each entry
-  std::vector<contact::History> hist;  // contact history of each entry
+  // contact history of each entry that touches or holds a bond, and the force on i (N) of each
+  // that touches: a slot each in a pool (pair_slots.h); an entry without one has a clear history
+  PairSlots slots;
   std::vector<Vec3> roll;            // N m, rolling spring of each entry (the elastic rolling
                                      // torque on i); empty when the law has no rolling model
-  // per-entry outputs of compute_contacts, valid where touching[k]: force on i (N), and the
-  // torque on j about its sphere centre (N m) for the gather onto j (i's side is summed in its
-  // row). tj only where stores_pair_torque (model.h: a rolling model, or asked for): otherwise
-  // the torque on j is the lever arm's cross product with -f alone, which the gather recomputes
-  // from the two positions in the same operations, bit for bit, instead of storing 24 B per entry
-  std::vector<Vec3> f, tj;
-  std::vector<uint8_t> touching;     // 1 when the pair exerted a force this step; an entry
-                                     // with touching == 0 and no bond has a clear History
+  // the torque on j about its sphere centre (N m) per entry, for the gather onto j (i's side is
+  // summed in its row), valid where touching[k]; only where stores_pair_torque (model.h: a
+  // rolling model, or asked for): otherwise the torque on j is the lever arm's cross product
+  // with -f alone, which the gather recomputes from the two positions in the same operations,
+  // bit for bit, instead of storing 24 B per entry
+  std::vector<Vec3> tj;
+  std::vector<uint8_t> touching;     // 1 when the pair exerted a force this step (it then holds
+                                     // a slot; so does a pair that holds a bond)
   // transposed index: entries k with j[k] == s are rev_k[rev_start[s] .. rev_start[s+1]), and
   // rev_i[q] is the row (sphere i) of entry rev_k[q]; written by build_reverse_index
   std::vector<uint32_t> rev_start, rev_k, rev_i;
@@ -37,6 +40,9 @@ struct NeighbourList {
   int64_t builds = 0;                // number of builds so far
   bool valid = false;
 
+  // This step's force on the row's sphere of entry k (N); only where touching[k].
+  const Vec3& force(size_t k) const { return slots.f[slots.of[k] - 1]; }
+  contact::History history(size_t k) const { return slots.history(k); }
   size_t size() const { return j.size(); }
 };
 

@@ -55,12 +55,13 @@ void permute_list(NeighbourList& nb, const std::vector<uint32_t>& smap) {
       e[k] = {a, b, k, flip};
     }
   std::sort(e.begin(), e.end(), [](const Entry& x, const Entry& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
+  const std::vector<uint32_t> old_slot = nb.slots.of;
   NeighbourList out;
   out.start.assign(n + 1, 0);
   out.j.resize(m);
-  out.hist.resize(m);
+  out.slots = std::move(nb.slots);  // the pool stays; the entries' slots follow them
+  out.slots.of.assign(m, 0u);
   out.touching.resize(m);
-  out.f.resize(m);
   out.tj.assign(nb.tj.size() == m ? m : 0, {});
   const bool springs = nb.roll.size() == m && m > 0;
   out.roll.resize(springs ? m : 0);
@@ -68,17 +69,20 @@ void permute_list(NeighbourList& nb, const std::vector<uint32_t>& smap) {
     const Entry& x = e[q];
     ++out.start[x.a + 1];
     out.j[q] = x.b;
-    contact::History h = nb.hist[x.k];
+    const uint32_t slot = out.slots.of[q] = old_slot[x.k];
     // the history is i's view of the pair: the partner's view has the opposite spring
-    // displacement and rolling torque; bond flag and the normal model's cache are symmetric
-    if (x.flipped) h.tangential = -h.tangential;
-    out.hist[q] = h;
+    // displacement and rolling torque; bond flag and the normal model's cache are symmetric.
+    // f: force on the row's sphere (this step's output, kept for views of the state); tj is
+    // scratch of the force stage, recomputed before it is read. A slot belongs to one entry,
+    // so it is turned round in place.
+    if (x.flipped && slot) {
+      out.slots.hist[slot - 1].tangential = -out.slots.hist[slot - 1].tangential;
+      out.slots.f[slot - 1] = -out.slots.f[slot - 1];
+    }
     if (springs) out.roll[q] = x.flipped ? -nb.roll[x.k] : nb.roll[x.k];
     out.touching[q] = nb.touching[x.k];
-    // f: force on the row's sphere (this step's output, kept for views of the state); tj is
-    // scratch of the force stage, recomputed before it is read
-    out.f[q] = x.flipped ? -nb.f[x.k] : nb.f[x.k];
   }
+  out.slots.compact();  // in the new entry order
   for (size_t i = 0; i < n; ++i) out.start[i + 1] += out.start[i];
   build_reverse_index(out, n);
   out.ref_pos.resize(n);

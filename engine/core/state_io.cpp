@@ -11,7 +11,7 @@ namespace spreadlab {
 
 namespace {
 constexpr char kMagic[8] = {'S', 'P', 'L', 'S', 'T', 'A', 'T', 'E'};
-constexpr uint32_t kVersion = 6;  // 2: no per-entry torque on i (nb.ti); 3: wall keys,
+constexpr uint32_t kVersion = 7;  // 2: no per-entry torque on i (nb.ti); 3: wall keys,
                                   // histories and rolling springs in separate arrays, the
                                   // springs only where the law has a rolling model; 4: wall
                                   // slots only for the spheres that touch a wall (WallSlots);
@@ -19,7 +19,9 @@ constexpr uint32_t kVersion = 6;  // 2: no per-entry torque on i (nb.ti); 3: wal
                                   // (empty otherwise; rev_i is not stored, rebuilt on read);
                                   // 6: the clumps' force and torque only with body forces
                                   // (stores_clump_load; empty otherwise, read files of 1-5
-                                  // keep theirs until World::prepare/set_ready sizes them)
+                                  // keep theirs until World::prepare/set_ready sizes them);
+                                  // 7: histories and forces only for the touching or bonded
+                                  // list entries (PairSlots; older files converted on read)
 
 // A contact history and a wall slot as versions 1 and 2 stored them (56 and 64 bytes)
 struct HistoryV2 {
@@ -97,27 +99,41 @@ void each_array(Io&& io, auto& s, uint32_t version = kVersion) {
     if constexpr (reading) s.walls.rolling = !s.walls.roll.empty();
   }
   io(s.nb.start); io(s.nb.j);
-  if (version <= 2) {
-    std::vector<HistoryV2> hist;
-    io(hist);
-    if constexpr (reading) {
-      s.nb.hist.resize(hist.size());
-      s.nb.roll.resize(hist.size());
-      for (size_t k = 0; k < hist.size(); ++k) {
-        s.nb.hist[k] = from_v2(hist[k]);
-        s.nb.roll[k] = hist[k].rolling;
+  if (version >= 7) {
+    io(s.nb.slots.of); io(s.nb.slots.hist); io(s.nb.slots.f); io(s.nb.slots.free);
+    io(s.nb.roll); io(s.nb.tj);
+  } else {  // one history and force per entry (read only)
+    std::vector<contact::History> hist;
+    std::vector<Vec3> f;
+    if (version <= 2) {
+      std::vector<HistoryV2> hist2;
+      io(hist2);
+      if constexpr (reading) {
+        hist.resize(hist2.size());
+        s.nb.roll.resize(hist2.size());
+        for (size_t k = 0; k < hist2.size(); ++k) {
+          hist[k] = from_v2(hist2[k]);
+          s.nb.roll[k] = hist2[k].rolling;
+        }
       }
+    } else {
+      io(hist); io(s.nb.roll);
     }
-  } else {
-    io(s.nb.hist); io(s.nb.roll);
+    io(f);
+    if (version == 1) {
+      std::vector<Vec3> ti;
+      io(ti);
+    }
+    io(s.nb.tj);
+    if constexpr (reading) {
+      io(s.nb.touching);
+      if (hist.size() != s.nb.j.size() || s.nb.touching.size() != hist.size() || f.size() != hist.size())
+        throw std::length_error("pair histories");
+      s.nb.slots = PairSlots::from_dense(hist, f, s.nb.touching);
+    }
   }
-  io(s.nb.f);
-  if (version == 1) {
-    std::vector<Vec3> ti;
-    io(ti);
-  }
-  io(s.nb.tj);
-  io(s.nb.touching); io(s.nb.rev_start); io(s.nb.rev_k); io(s.nb.ref_pos);
+  if (version >= 7) io(s.nb.touching);
+  io(s.nb.rev_start); io(s.nb.rev_k); io(s.nb.ref_pos);
 }
 }  // namespace
 
@@ -178,16 +194,21 @@ void read_state(const std::string& in, size_t& pos, State& s, const std::string&
   try {
     each_array([&](auto& v) { get_vec(in, pos, v, origin); }, s, version);
   } catch (const std::length_error&) {
-    throw InputError(origin + ": inconsistent state sizes (wall slots)");
+    throw InputError(origin + ": inconsistent state sizes (wall slots or pair histories)");
   }
   const uint64_t want = fnv64(in.data() + begin, pos - begin);
   uint64_t got = 0;
   get(in, pos, got, origin);
   if (got != want) throw InputError(origin + ": state checksum mismatch (corrupt file)");
   if (s.pos.size() != nc || s.sphere_pos.size() != ns || s.clump_first_sphere.size() != nc + 1 ||
-      (!s.nb.roll.empty() && s.nb.roll.size() != s.nb.hist.size()))
+      (!s.nb.roll.empty() && s.nb.roll.size() != s.nb.j.size()))
     throw InputError(origin + ": inconsistent state sizes");
   if (const char* why = s.walls.check(ns); *why) throw InputError(origin + ": " + why);
+  if (s.nb.slots.of.size() != s.nb.j.size() || s.nb.touching.size() != s.nb.j.size())
+    throw InputError(origin + ": inconsistent state sizes (pair slots)");
+  if (const char* why = s.nb.slots.check(); *why) throw InputError(origin + ": " + why);
+  for (size_t k = 0; k < s.nb.touching.size(); ++k)
+    if (s.nb.touching[k] && !s.nb.slots.of[k]) throw InputError(origin + ": a touching pair without its history");
   if (s.nb.start.size() == ns + 1 && !s.nb.start.empty() && s.nb.start.back() == s.nb.j.size())
     build_reverse_index(s.nb, ns);  // rev_i (not in the file); rev_start and rev_k come out as read
   else if (!s.nb.j.empty())

@@ -54,13 +54,19 @@ void World::prepare() {
   // forces of the current state for the first half-kick, without advancing the contact history
   // (tangential springs, bonds): the next step's compute_contacts does that, once
   // (the touching flags too: an entry that does not touch must keep a clear history)
-  const std::vector<contact::History> hist = state_.nb.hist;
+  PairSlots& ps = state_.nb.slots;
+  const std::vector<uint32_t> slot_of = ps.of, slot_free = ps.free;
+  const std::vector<contact::History> slot_hist = ps.hist;
   const std::vector<uint8_t> touching = state_.nb.touching;
   size_rolling_springs(model_, state_);
   const WallSlots walls = state_.walls;
   const std::vector<Vec3> roll = state_.nb.roll;
   compute_contacts(model_, state_);
-  state_.nb.hist = hist;
+  // the slots as they were (the new contacts' go again), with this evaluation's forces
+  ps.of = slot_of;
+  ps.free = slot_free;
+  ps.hist = slot_hist;
+  ps.f.resize(slot_hist.size());
   state_.nb.touching = touching;
   state_.walls = walls;
   state_.nb.roll = roll;

@@ -63,7 +63,7 @@ Snapshot make_snapshot(const Model& m, const State& s, const SnapshotMeta& meta)
         Vec3 d = s.sphere_pos[i] - s.sphere_pos[nb.j[k]];
         d.y = min_image(d.y, W);
         const double dn = norm(d);
-        const double fn = dn > 0 ? std::abs(dot(nb.f[k], (1.0 / dn) * d)) : 0.0;
+        const double fn = dn > 0 ? std::abs(dot(nb.force(k), (1.0 / dn) * d)) : 0.0;
         o.contacts.push_back({static_cast<uint32_t>(i), nb.j[k], static_cast<float>(fn)});
       }
   return o;

@@ -287,7 +287,7 @@ bool pair_rebounds(double v) {
   long bonded_steps = 0;
   for (int k = 0; k < 400000 && bonded_steps < 20000; ++k) {
     w.step();
-    const bool bonded = w.state().nb.size() > 0 && w.state().nb.hist[0].bonded;
+    const bool bonded = w.state().nb.size() > 0 && w.state().nb.history(0).bonded;
     if (bonded) {
       touched = true;
       ++bonded_steps;

@@ -1,7 +1,7 @@
 // Determinism (engine/core/forces.cpp's per-pair slots and fixed-order gather, hash.cpp): a
 // small random packing of spheres and two-sphere clumps settling under gravity with JKR and
 // friction gives the same state_hash with 1 and 2 OpenMP threads (really split: the parallel
-// threshold is set to 0) and in two runs, and the same wall-slot pool layout.
+// threshold is set to 0) and in two runs, and the same layouts of the wall- and pair-slot pools.
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -20,6 +20,8 @@ struct Packing {
   size_t touching;  // sphere-sphere contact-steps over the run
   size_t wall_owners;  // sphere-steps with a wall-slot block over the run
   std::vector<uint32_t> wall_block, wall_key, wall_free;  // the pool's layout at the end
+  std::vector<uint32_t> pair_slot, pair_free;             // the pair-slot pool's, too
+  size_t pair_handouts;  // steps on which the pair pool was not the previous step's (grew or reused)
 };
 
 Packing settle(int threads, int steps) {
@@ -32,15 +34,20 @@ Packing settle(int threads, int steps) {
   spec.shapes = {{{{0, 0, 0}, 10e-6}}, {{{0, 0, 0}, 7e-6}}, {{{-4e-6, 0, 0}, 8e-6}, {{5e-6, 1e-6, 0}, 7e-6}}};
   const std::unique_ptr<World> packing = test::small_packing(spec);
   World& w = *packing;
-  size_t touching = 0, owners = 0;
+  size_t touching = 0, owners = 0, handouts = 0;
+  std::vector<uint32_t> last_of;
   for (int k = 0; k < steps; ++k) {
     w.step();
     for (uint8_t t : w.state().nb.touching) touching += t;
     for (uint32_t b : w.state().walls.block) owners += b != 0;
+    handouts += w.state().nb.slots.of != last_of;
+    last_of = w.state().nb.slots.of;
   }
   omp_set_num_threads(1);
-  return {state_hash(w.state()), touching, owners, w.state().walls.block, w.state().walls.key,
-          w.state().walls.free_blocks};
+  const State& s = w.state();
+  EXPECT_STREQ(s.nb.slots.check(), "");
+  return {state_hash(s), touching, owners, s.walls.block, s.walls.key, s.walls.free_blocks,
+          s.nb.slots.of, s.nb.slots.free, handouts};
 }
 
 TEST(Determinism, SettlingJkrPackingHasTheSameStateHashFor1And2ThreadsAndTwoRuns) {
@@ -61,6 +68,10 @@ TEST(Determinism, SettlingJkrPackingHasTheSameStateHashFor1And2ThreadsAndTwoRuns
   EXPECT_EQ(one.wall_block, two.wall_block);
   EXPECT_EQ(one.wall_key, two.wall_key);
   EXPECT_EQ(one.wall_free, two.wall_free);
+  // and so is the pair slots' (pair_slots.h): contacts begin and end all the time
+  EXPECT_GT(one.pair_handouts, 100u);
+  EXPECT_EQ(one.pair_slot, two.pair_slot);
+  EXPECT_EQ(one.pair_free, two.pair_free);
 }
 
 TEST(Determinism, HashHexIs16LowercaseDigits) {

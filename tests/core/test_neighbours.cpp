@@ -64,7 +64,7 @@ TEST(Neighbours, ForcedRebuildsMidContactKeepHistoryBitIdentical) {
       w.step();
       if (mode == 1) update_neighbours(w.model(), w.state(), true);
       if (mode == 2) w.state().nb.valid = false, w.invalidate();
-      for (const auto& h : w.state().nb.hist) ft_max = std::max(ft_max, norm(h.tangential));
+      for (const auto& h : w.state().nb.slots.hist) ft_max = std::max(ft_max, norm(h.tangential));
     }
     return std::make_pair(state_hash(w.state()), ft_max);
   };
@@ -96,12 +96,12 @@ TEST(Neighbours, AddingAClumpMidContactKeepsTheOtherContactsHistory) {
     const State& s = w.state();
     for (int k = 0; k < 1500; ++k) {
       w.step();
-      for (const auto& h : s.nb.hist) o.dt_scale = std::max(o.dt_scale, norm(h.tangential));
+      for (const auto& h : s.nb.slots.hist) o.dt_scale = std::max(o.dt_scale, norm(h.tangential));
     }
     if (add) w.add_clump(1, {50e-6, 30e-6, 500e-6});
     w.step();
     for (size_t e = 0; e < s.nb.size(); ++e)
-      if (s.nb.touching[e]) o.dt_after_add = std::max(o.dt_after_add, norm(s.nb.hist[e].tangential));
+      if (s.nb.touching[e]) o.dt_after_add = std::max(o.dt_after_add, norm(s.nb.history(e).tangential));
     w.run(1500);
     o.dpos = s.pos[1] - s.pos[0];
     o.vrel = s.vel[1] - s.vel[0];
@@ -137,7 +137,7 @@ Trace trace(double y0, int steps) {
     t.force.push_back(s.sphere_force[2]);
     double d = 0;
     for (size_t e = 0; e < s.nb.size(); ++e)
-      if (s.nb.touching[e]) d = std::max(d, norm(s.nb.hist[e].tangential));
+      if (s.nb.touching[e]) d = std::max(d, norm(s.nb.history(e).tangential));
     t.dt_mag.push_back(d);
     if (std::abs(s.pos[0].y - prev_y) > 0.5 * kW) ++t.crossings;
     prev_y = s.pos[0].y;

@@ -37,7 +37,7 @@ double max_deviation(const State& a, const State& b, const std::vector<uint32_t>
 
 double history_size(const State& s) {
   double h = 0;
-  for (size_t k = 0; k < s.nb.size(); ++k) h += norm(s.nb.hist[k].tangential);
+  for (size_t k = 0; k < s.nb.size(); ++k) h += norm(s.nb.history(k).tangential);
   return h;
 }
 double rolling_size(const State& s) {
@@ -64,7 +64,7 @@ Outcome relabel_and_compare(const std::vector<uint32_t>& order, int before, int 
   c->set_ready();
   permute_clumps(b->model(), b->state(), order);
   permute_clumps(c->model(), c->state(), order);
-  for (auto& h : c->state().nb.hist) h = contact::History{};
+  for (auto& h : c->state().nb.slots.hist) h = contact::History{};
   for (auto& r : c->state().nb.roll) r = {};
   for (auto& h : c->state().walls.hist) h = contact::History{};
   for (auto& r : c->state().walls.roll) r = {};
@@ -154,9 +154,11 @@ TEST(SpatialOrder, SpheresWallSlotsAndListFollowTheirClumps) {
   EXPECT_EQ(state_hash(s), state_hash(before));
   EXPECT_EQ(s.nb.j, before.nb.j);
   for (size_t k = 0; k < s.nb.size(); ++k) {
-    ASSERT_EQ(s.nb.hist[k].tangential.x, before.nb.hist[k].tangential.x);
+    ASSERT_EQ(s.nb.history(k).tangential.x, before.nb.history(k).tangential.x);
     ASSERT_EQ(s.nb.roll[k].y, before.nb.roll[k].y);
-    ASSERT_EQ(s.nb.hist[k].bonded, before.nb.hist[k].bonded);
+    ASSERT_EQ(s.nb.history(k).bonded, before.nb.history(k).bonded);
+    ASSERT_EQ(s.nb.touching[k], before.nb.touching[k]);
+    if (s.nb.touching[k]) ASSERT_EQ(s.nb.force(k).z, before.nb.force(k).z);
   }
 }
 

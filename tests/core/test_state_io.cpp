@@ -1,7 +1,8 @@
 // State files (engine/core/state_io.cpp): a round trip is bit-identical, every array included,
-// and files of versions 2 (wall slots as one array of {key, history}) and 3 (every sphere's
-// slots in three arrays), as the bed caches and checkpoints of earlier versions hold them, read
-// into the same state, which steps on exactly as the original.
+// and files of versions 2 (wall slots as one array of {key, history}), 3 (every sphere's
+// slots in three arrays) and 6 (one history and force per list entry), as the bed caches and
+// checkpoints of earlier versions hold them, read into the same state, which steps on exactly
+// as the original.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -36,7 +37,14 @@ void put_vec(std::string& out, const std::vector<T>& v) {
   put_bytes(out, v.data(), n * sizeof(T));
 }
 
-// The layout of version 2 or 3, written field by field as those versions did.
+// Every list entry's history (versions before 7 stored one per entry).
+std::vector<contact::History> dense_histories(const NeighbourList& nb) {
+  std::vector<contact::History> h(nb.size());
+  for (size_t k = 0; k < h.size(); ++k) h[k] = nb.history(k);
+  return h;
+}
+
+// The layout of version 2, 3 or 6, written field by field as those versions did.
 std::string old_version(const State& s, uint32_t version) {
   std::string out;
   const uint64_t nc = s.n_clumps(), ns = s.n_spheres();
@@ -71,7 +79,10 @@ std::string old_version(const State& s, uint32_t version) {
   std::vector<contact::History> hists;
   std::vector<Vec3> rolls;
   s.walls.to_dense(keys, hists, rolls);
-  if (version == 2) {
+  if (version >= 4) {
+    put_vec(out, s.walls.block); put_vec(out, s.walls.key); put_vec(out, s.walls.hist); put_vec(out, s.walls.roll);
+    put_vec(out, s.walls.free_blocks);
+  } else if (version == 2) {
     std::vector<Slot> slots(keys.size());
     for (size_t k = 0; k < slots.size(); ++k) slots[k] = {keys[k], v2(hists[k], rolls, k)};
     put_vec(out, slots);
@@ -79,14 +90,18 @@ std::string old_version(const State& s, uint32_t version) {
     put_vec(out, keys); put_vec(out, hists); put_vec(out, rolls);
   }
   put_vec(out, s.nb.start); put_vec(out, s.nb.j);
+  const std::vector<contact::History> nb_hist = dense_histories(s.nb);
   if (version == 2) {
-    std::vector<HistoryV2> hist(s.nb.hist.size());
-    for (size_t k = 0; k < hist.size(); ++k) hist[k] = v2(s.nb.hist[k], s.nb.roll, k);
+    std::vector<HistoryV2> hist(nb_hist.size());
+    for (size_t k = 0; k < hist.size(); ++k) hist[k] = v2(nb_hist[k], s.nb.roll, k);
     put_vec(out, hist);
   } else {
-    put_vec(out, s.nb.hist); put_vec(out, s.nb.roll);
+    put_vec(out, nb_hist); put_vec(out, s.nb.roll);
   }
-  put_vec(out, s.nb.f); put_vec(out, s.nb.tj);
+  std::vector<Vec3> nb_f(s.nb.size());  // versions before 7: one force per entry
+  for (size_t k = 0; k < nb_f.size(); ++k)
+    if (s.nb.touching[k]) nb_f[k] = s.nb.force(k);
+  put_vec(out, nb_f); put_vec(out, s.nb.tj);
   put_vec(out, s.nb.touching); put_vec(out, s.nb.rev_start); put_vec(out, s.nb.rev_k); put_vec(out, s.nb.ref_pos);
   const uint64_t sum = fnv64(out.data(), out.size());
   put_bytes(out, &sum, sizeof sum);
@@ -112,8 +127,14 @@ void expect_same(const State& a, const State& b, bool same_layout) {
     EXPECT_EQ(a.walls.free_blocks, b.walls.free_blocks);
   }
   EXPECT_STREQ(b.walls.check(b.n_spheres()), "");
-  ASSERT_EQ(a.nb.hist.size(), b.nb.hist.size());
-  EXPECT_EQ(0, std::memcmp(a.nb.hist.data(), b.nb.hist.data(), a.nb.hist.size() * sizeof(contact::History)));
+  const std::vector<contact::History> pa = dense_histories(a.nb), pb = dense_histories(b.nb);
+  ASSERT_EQ(pa.size(), pb.size());
+  EXPECT_EQ(0, std::memcmp(pa.data(), pb.data(), pa.size() * sizeof(contact::History)));
+  if (same_layout) {
+    EXPECT_EQ(a.nb.slots.of, b.nb.slots.of);
+    EXPECT_EQ(a.nb.slots.free, b.nb.slots.free);
+  }
+  EXPECT_STREQ(b.nb.slots.check(), "");
   EXPECT_EQ(a.nb.j, b.nb.j);
   ASSERT_EQ(a.nb.roll.size(), b.nb.roll.size());
   EXPECT_EQ(0, std::memcmp(a.nb.roll.data(), b.nb.roll.data(), a.nb.roll.size() * sizeof(Vec3)));
@@ -154,7 +175,7 @@ TEST_P(OldVersion, FileReadsIntoTheSameState) {
   EXPECT_EQ(state_hash(w->state()), state_hash(again.state()));
 }
 
-INSTANTIATE_TEST_SUITE_P(StateIo, OldVersion, ::testing::Values(2u, 3u));
+INSTANTIATE_TEST_SUITE_P(StateIo, OldVersion, ::testing::Values(2u, 3u, 6u));
 
 TEST(StateIo, CorruptOrFutureFilesAreClearErrors) {
   auto w = stepped_packing();
