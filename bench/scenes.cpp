@@ -259,7 +259,7 @@ MemoryBreakdown memory_breakdown(const World& w) {
   MemoryBreakdown b;
   auto cap = [](const auto& v) { return static_cast<double>(v.capacity() * sizeof(v[0])); };
   b.clumps = cap(s.clump_type) + cap(s.clump_first_sphere) + cap(s.pos) + cap(s.quat) + cap(s.vel) +
-             cap(s.angmom) + cap(s.omega) + cap(s.force) + cap(s.torque);
+             cap(s.angmom) + cap(s.omega) + cap(s.force) + cap(s.torque) + cap(s.clump_contact);
   b.spheres = cap(s.sphere_clump) + cap(s.sphere_radius) + cap(s.sphere_pos) + cap(s.sphere_offset) +
               cap(s.sphere_force) + cap(s.sphere_torque) + cap(s.nb.start) + cap(s.nb.rev_start) + cap(s.nb.ref_pos);
   b.wall_contacts = cap(s.walls.block) + cap(s.walls.key) + cap(s.walls.hist) + cap(s.walls.roll) +

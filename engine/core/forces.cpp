@@ -44,7 +44,7 @@ void pair_row(const Model& m, State& s, size_t i, double width, const Eval& eval
   NeighbourList& nb = s.nb;
   PairSlots& ps = nb.slots;
   const int ci = s.sphere_clump[i];
-  const ClumpType& ti = m.types[static_cast<size_t>(s.clump_type[ci])];
+  const ClumpContactParams& ti = s.clump_contact[static_cast<size_t>(ci)];
   const double ri = s.sphere_radius[i];
   const Vec3 pi = s.sphere_pos[i];
   const double range = m.interaction_range;
@@ -68,7 +68,7 @@ void pair_row(const Model& m, State& s, size_t i, double width, const Eval& eval
       continue;
     }
     const int cj = s.sphere_clump[j];
-    const ClumpType& tj = m.types[static_cast<size_t>(s.clump_type[cj])];
+    const ClumpContactParams& tj = s.clump_contact[static_cast<size_t>(cj)];
     const double dist = std::sqrt(dist2);
     contact::Geom g;
     g.n = (1.0 / dist) * d;
@@ -147,7 +147,7 @@ WallOwnership wall_sphere(const Model& m, State& s, size_t i, Vec3& F, Vec3& T, 
   bool touched = false;  // the first hit of a sphere without a block sets up its scratch slots
   bool seen[kWallSlots] = {};
   const int c = s.sphere_clump[i];
-  const ClumpType& ty = m.types[static_cast<size_t>(s.clump_type[c])];
+  const ClumpContactParams& ty = s.clump_contact[static_cast<size_t>(c)];
   const double r = s.sphere_radius[i];
   for_wall_hits(m, s.blade, s.sphere_pos[i], r, m.interaction_range, [&](const WallHit& w) {
     if (!keys && !touched) {
@@ -302,7 +302,7 @@ void compute_contacts(const Model& m, State& s) {
 namespace {
 // gravity and the spheres' contact forces: the part of the sums without body forces
 ClumpLoad contact_load(const Model& m, const State& s, size_t c) {
-  const double mass = m.types[static_cast<size_t>(s.clump_type[c])].mass;
+  const double mass = s.clump_contact[c].mass;
   Vec3 F = mass * m.stepping.gravity, T;
   for (int i = s.clump_first_sphere[c]; i < s.clump_first_sphere[c + 1]; ++i) {
     F += s.sphere_force[i];
@@ -329,6 +329,14 @@ void reduce_to_clumps(const Model& m, State& s) {
   const size_t nc = s.n_clumps();
 #pragma omp parallel for schedule(static)
   for (size_t c = 0; c < nc; ++c) reduce_clump(m, s, c);
+}
+
+void refresh_clump_contact(const Model& m, State& s) {
+  s.clump_contact.resize(s.n_clumps());
+  for (size_t c = 0; c < s.n_clumps(); ++c) {
+    const ClumpType& t = m.types[static_cast<size_t>(s.clump_type[c])];
+    s.clump_contact[c] = {t.mass, t.material};
+  }
 }
 
 ClumpLoad kick_load(const Model& m, const State& s, size_t c) {

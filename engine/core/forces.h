@@ -27,6 +27,8 @@ void reduce_to_clumps(const Model& model, State& state);
 // spheres' forces summed again, bit for bit as reduce_clump summed them. Call before the
 // clump's sphere offsets are updated (the sums' lever arms are those of the forces' step).
 ClumpLoad kick_load(const Model& model, const State& state, size_t c);
+// Fills State::clump_contact from the clumps' types (after clumps were added, reordered or loaded).
+void refresh_clump_contact(const Model& model, State& state);
 // Sizes State::force/torque to the model: one per clump where stores_clump_load (filled by
 // reduce_to_clumps from the sphere forces when they were missing), none otherwise.
 void size_clump_loads(const Model& model, State& state);

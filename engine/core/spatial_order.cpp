@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "engine/core/forces.h"
 #include "engine/core/model.h"
 #include "engine/core/state.h"
 
@@ -120,7 +121,7 @@ std::vector<uint32_t> morton_clump_order(const Model& m, const State& s, double 
   return order;
 }
 
-void permute_clumps(const Model&, State& s, const std::vector<uint32_t>& order) {
+void permute_clumps(const Model& m, State& s, const std::vector<uint32_t>& order) {
   const size_t nc = s.n_clumps(), ns = s.n_spheres();
   if (order.size() != nc) throw std::invalid_argument("permute_clumps: order has the wrong size");
   {
@@ -151,6 +152,7 @@ void permute_clumps(const Model&, State& s, const std::vector<uint32_t>& order) 
     gather(s.torque, order);
   }
   s.clump_first_sphere = std::move(first);
+  refresh_clump_contact(m, s);
 
   gather(s.sphere_radius, sfrom);
   gather(s.sphere_pos, sfrom);

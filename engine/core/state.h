@@ -24,6 +24,12 @@ struct BladeState {          // written by move_geometry (and by commands betwee
   double vz = 0;             // m/s, current vertical velocity (for contact kinematics)
 };
 
+// A clump's mass and material as the force stage reads them per contact (a copy of its type's).
+struct ClumpContactParams {
+  double mass = 0;   // kg
+  int material = 0;  // index into Model::materials
+};
+
 struct State {
   double time = 0;           // s, simulated time (integrate)
   int64_t step = 0;          // steps taken (integrate)
@@ -40,6 +46,11 @@ struct State {
   // kept for the next first half-kick only where stores_clump_load (body forces); else empty
   std::vector<Vec3> force;
   std::vector<Vec3> torque;
+  // copies of each clump's type's mass and material for the contacts (World::prepare,
+  // set_ready, permute_clumps: refresh_clump_contact), so that a contact reads one 16-byte entry
+  // of its clump instead of the clump's type: with one type per clump (the paper's powder) and
+  // the clumps in Morton order that lookup jumped across the types array
+  std::vector<ClumpContactParams> clump_contact;
 
   // --- spheres (size n_spheres) ---
   std::vector<int> sphere_clump;        // owning clump (setup)

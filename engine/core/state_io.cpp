@@ -147,13 +147,14 @@ uint64_t fnv64(const void* p, size_t n) {
   return h;
 }
 
+// (n == 0 copies nothing: an empty array's data() may be null, which memcpy must not be given)
 void put_bytes(std::string& out, const void* p, size_t n) {
-  out.append(static_cast<const char*>(p), n);
+  if (n > 0) out.append(static_cast<const char*>(p), n);
 }
 
 void get_bytes(const std::string& in, size_t& pos, void* p, size_t n, const std::string& origin) {
   if (pos > in.size() || n > in.size() - pos) throw InputError(origin + ": truncated state data");
-  std::memcpy(p, in.data() + pos, n);
+  if (n > 0) std::memcpy(p, in.data() + pos, n);
   pos += n;
 }
 

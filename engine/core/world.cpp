@@ -59,6 +59,7 @@ void World::prepare() {
   const std::vector<contact::History> slot_hist = ps.hist;
   const std::vector<uint8_t> touching = state_.nb.touching;
   size_rolling_springs(model_, state_);
+  refresh_clump_contact(model_, state_);
   const WallSlots walls = state_.walls;
   const std::vector<Vec3> roll = state_.nb.roll;
   compute_contacts(model_, state_);
@@ -76,6 +77,7 @@ void World::prepare() {
 }
 
 void World::set_ready() {
+  refresh_clump_contact(model_, state_);
   size_clump_loads(model_, state_);
   ready_ = true;
 }
