@@ -71,6 +71,10 @@ PairSlots PairSlots::from_dense(const std::vector<contact::History>& hist, const
                                 const std::vector<uint8_t>& touching) {
   PairSlots p;
   p.of.assign(hist.size(), 0u);
+  size_t used = 0;
+  for (size_t k = 0; k < hist.size(); ++k) used += (k < touching.size() && touching[k]) || hist[k].bonded;
+  p.hist.reserve(with_room(used));  // as compact() leaves it (not push_back's doubling)
+  p.f.reserve(with_room(used));
   for (size_t k = 0; k < hist.size(); ++k) {
     const bool t = k < touching.size() && touching[k];
     if (!t && !hist[k].bonded) continue;
