@@ -71,13 +71,13 @@ PairSlots PairSlots::from_dense(const std::vector<contact::History>& hist, const
                                 const std::vector<uint8_t>& touching) {
   PairSlots p;
   p.of.assign(hist.size(), 0u);
+  auto holds = [&](size_t k) { return (k < touching.size() && touching[k]) || hist[k].bonded; };
   size_t used = 0;
-  for (size_t k = 0; k < hist.size(); ++k) used += (k < touching.size() && touching[k]) || hist[k].bonded;
+  for (size_t k = 0; k < hist.size(); ++k) used += holds(k);
   p.hist.reserve(with_room(used));  // as compact() leaves it (not push_back's doubling)
   p.f.reserve(with_room(used));
   for (size_t k = 0; k < hist.size(); ++k) {
-    const bool t = k < touching.size() && touching[k];
-    if (!t && !hist[k].bonded) continue;
+    if (!holds(k)) continue;
     p.hist.push_back(hist[k]);
     p.f.push_back(k < f.size() ? f[k] : Vec3{});
     p.of[k] = static_cast<uint32_t>(p.hist.size());
