@@ -304,7 +304,19 @@ namespace {
 ClumpLoad contact_load(const Model& m, const State& s, size_t c) {
   const double mass = s.clump_contact[c].mass;
   Vec3 F = mass * m.stepping.gravity, T;
-  for (int i = s.clump_first_sphere[c]; i < s.clump_first_sphere[c + 1]; ++i) {
+  const int first = s.clump_first_sphere[c], last = s.clump_first_sphere[c + 1];
+  if (last - first == 1) {
+    const Vec3& o = s.sphere_offset[first];
+    if (o.x == 0 && o.y == 0 && o.z == 0) {  // a lone sphere at the centre: no lever arm
+      // cross(o, f) is +-0, and T = +0 + (+-0 + torque) equals +0 + torque bit for bit (a zero
+      // torque of either sign gives +0 both ways); only an infinite force (a blow-up the
+      // second half-kick reports) would make it NaN instead
+      F += s.sphere_force[first];
+      T += s.sphere_torque[first];
+      return {F, T};
+    }
+  }
+  for (int i = first; i < last; ++i) {
     F += s.sphere_force[i];
     T += cross(s.sphere_offset[i], s.sphere_force[i]) + s.sphere_torque[i];
   }

@@ -89,8 +89,14 @@ void second_half_clump(const Model& m, State& s, size_t c, const ClumpLoad& L) {
 }
 
 void spheres_clump(const Model& m, State& s, size_t c) {
-  const ClumpTemplate& t = m.types[static_cast<size_t>(s.clump_type[c])].shape;
+  const ClumpType& type = m.types[static_cast<size_t>(s.clump_type[c])];
+  const ClumpTemplate& t = type.shape;
   const int first = s.clump_first_sphere[c];
+  if (type.lone_at_origin) {  // rotate(q, +0) is +0 for every unit q: the same bits, no rotation
+    s.sphere_offset[first] = Vec3{};
+    s.sphere_pos[first] = s.pos[c] + Vec3{};  // (+ 0: -0 becomes +0, as in the sum below)
+    return;
+  }
   for (size_t k = 0; k < t.centres.size(); ++k) {
     const Vec3 off = rotate(s.quat[c], t.centres[k]);
     s.sphere_offset[first + k] = off;

@@ -34,6 +34,7 @@ struct ClumpType {
   double inv_mass = 0;       // 1/kg
   Vec3 inv_inertia;          // 1/(kg m^2), per principal axis
   bool isotropic = false;    // the three moments equal (spheres): omega = L / I
+  bool lone_at_origin = false;  // one sphere whose centre is +0 in every bit: no rotated offset
   double d_v = 0;            // m, volume-equivalent diameter (body forces)
 };
 

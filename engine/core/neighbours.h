@@ -53,9 +53,17 @@ bool update_neighbours(const Model& model, State& state, bool force_rebuild = fa
 // Rebuilds the transposed index (rev_start, rev_k, rev_i) of a list with n spheres from its start and j.
 void build_reverse_index(NeighbourList& nb, size_t n);
 
-// Minimum-image y difference for a periodic domain of width w (w <= 0: not periodic).
+// Minimum-image y difference for a periodic domain of width w (w <= 0: not periodic):
+// dy - w * nearbyint(dy / w). The pair loops call it for every list entry, where |dy| is almost
+// always well inside [-w/4, w/4] (nearbyint gives +-0) or near +-w (it gives +-1); there the
+// result is written without the division and the libm call, with the same bits: dy - w * (+-0)
+// is dy + 0.0 (which turns -0 into +0 as the subtraction does) and dy - w * 1 is dy - w. Only
+// the margins, where dy / w rounds near a half-integer, take the general form.
 inline double min_image(double dy, double w) {
   if (w <= 0) return dy;
+  const double a = std::abs(dy);
+  if (a <= 0.25 * w) return dy + 0.0;
+  if (a >= 0.75 * w && a <= 1.25 * w) return dy > 0 ? dy - w : dy + w;
   return dy - w * std::nearbyint(dy / w);
 }
 

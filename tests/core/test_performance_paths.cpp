@@ -1,11 +1,13 @@
 // Performance paths (docs/performance.md) give the same physics: the threaded step of a small
 // packing (parallel_min_spheres = 0, so 2 threads really split it) has the same state hash as
 // 1 thread; the warm-started JKR inversion finds the cold start's root; the devirtualised law
-// path gives the function-pointer path's bits.
+// path gives the function-pointer path's bits; the minimum image's shortcuts give the general
+// formula's bits.
 #include <gtest/gtest.h>
 #include <omp.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <string>
 #include <random>
@@ -14,6 +16,7 @@
 #include "engine/contact/jkr.h"
 #include "engine/contact/registry.h"
 #include "engine/core/hash.h"
+#include "engine/core/neighbours.h"
 #include "engine/core/world.h"
 #include "small_packing.h"
 
@@ -96,4 +99,34 @@ TEST(PerformancePaths, DevirtualisedLawGivesTheFunctionPointerPathsBits) {
       ASSERT_EQ(0, std::memcmp(&h1, &h2, sizeof h1)) << normal << " step " << k;
     }
   }
+}
+
+// min_image's shortcuts (|dy| <= w/4, w * 3/4 <= |dy| <= w * 5/4) against the general formula
+// dy - w nearbyint(dy / w), bit for bit: random differences over (-2w, 2w), the shortcut
+// margins and their neighbours one ulp away, and both zeros (-0 becomes +0 in both).
+TEST(PerformancePaths, MinImageShortcutsKeepTheFormulasBits) {
+  auto general = [](double dy, double w) { return dy - w * std::nearbyint(dy / w); };
+  auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  int checked = 0;
+  for (const double w : {1.0, 0.3e-3, 1.7e-4, 3.0}) {
+    std::vector<double> dys = {0.0, -0.0, w, -w, 0.5 * w, -0.5 * w, 1.5 * w, -1.5 * w};
+    for (const double f : {0.25, 0.75, 1.25, 0.5, 1.5}) {
+      for (const double sgn : {1.0, -1.0}) {
+        const double m = sgn * f * w;
+        dys.push_back(m);
+        dys.push_back(std::nextafter(m, 0.0));
+        dys.push_back(std::nextafter(m, sgn * 10 * w));
+      }
+    }
+    for (int k = 0; k < 20000; ++k) dys.push_back(u(rng) * w);
+    for (const double dy : dys) {
+      ASSERT_TRUE(same(min_image(dy, w), general(dy, w))) << "dy " << dy << " w " << w;
+      ++checked;
+    }
+  }
+  EXPECT_TRUE(same(min_image(-0.0, 1.0), 0.0));  // the subtraction's +0, kept
+  EXPECT_EQ(min_image(0.7, 0.0), 0.7);           // not periodic: unchanged
+  EXPECT_GT(checked, 80000);
 }
