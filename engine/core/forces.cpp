@@ -209,8 +209,17 @@ WallOwnership wall_sphere(const Model& m, State& s, size_t i, Vec3& F, Vec3& T, 
   return any ? WallOwnership::Take : WallOwnership::Keep;
 }
 
-// Every thread of the team calls this: rows (dynamic), the pair slots handed out by one thread,
-// gather (static), then the changes of wall-slot ownership collected and applied by one thread.
+// Every thread of the team calls this: rows, the pair slots handed out by one thread, gather,
+// then the changes of wall-slot ownership collected and applied by one thread.
+//
+// The rows are split like every other loop of the step (schedule(static): thread t takes the
+// same contiguous block of spheres in the kicks, the rows and the gather), so a sphere's
+// positions, forces and pair slots stay in the cache of the core that wrote them. With
+// schedule(dynamic, 128) the rows went to whichever thread was free and about half of every
+// stage's data crossed between the cores each step: spheres-5k on 2 threads took 131 ns per
+// sphere-step against 84 with the static split (160 on 1 thread; docs/performance.md, session
+// 12). The split does not change a bit (each row sums in its own order; the slots are handed
+// out in entry order).
 template <class Eval>
 void contacts_team(const Model& m, State& s, const Eval& eval) {
   const size_t n = s.n_spheres();
@@ -218,7 +227,7 @@ void contacts_team(const Model& m, State& s, const Eval& eval) {
   NeighbourList& nb = s.nb;
   {
     RowSlotChanges changes;
-#pragma omp for schedule(dynamic, 128) nowait
+#pragma omp for schedule(static) nowait
     for (size_t i = 0; i < n; ++i) pair_row(m, s, i, width, eval, changes);
     if (!changes.take.empty() || !changes.release.empty()) {
 #pragma omp critical(spreadlab_pair_slots)
