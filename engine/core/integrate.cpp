@@ -20,8 +20,11 @@ inline Vec3 omega_of(const Quat& q, const Vec3& L, const ClumpType& t) {
 inline void rotate_about(int axis, double h, const Vec3& inv_I, Quat& q, Vec3& lb) {
   const double w = (axis == 0 ? lb.x * inv_I.x : axis == 1 ? lb.y * inv_I.y : lb.z * inv_I.z);
   const double ang = w * h;
-  double s, c;
-  sin_cos(ang, s, c);
+  // the half angle's sine and cosine make the quaternion below; the momentum turns by the
+  // full angle, from them by the double-angle formulas (one series or libm call, not two)
+  double hs, hc;
+  sin_cos(0.5 * ang, hs, hc);
+  const double s = 2.0 * hs * hc, c = 1.0 - 2.0 * hs * hs;
   // the body turns by +ang about the axis, so body components of L turn by -ang
   Vec3 nl = lb;
   if (axis == 0) {
@@ -35,8 +38,6 @@ inline void rotate_about(int axis, double h, const Vec3& inv_I, Quat& q, Vec3& l
     nl.y = -s * lb.x + c * lb.y;
   }
   lb = nl;
-  double hs, hc;
-  sin_cos(0.5 * ang, hs, hc);
   const Quat r = axis == 0 ? Quat{hc, hs, 0, 0} : axis == 1 ? Quat{hc, 0, hs, 0} : Quat{hc, 0, 0, hs};
   q = q * r;
 }

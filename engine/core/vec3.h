@@ -46,10 +46,15 @@ inline Quat normalized(const Quat& q) {
 }
 
 // sin(x)/x and cos(x) from x^2 by their Taylor series (to x^8), for x^2 < 4e-4: the
-// truncation error (< 3e-20) is below double rounding.
+// truncation error (< 3e-20) is below double rounding. The coefficients are multiplied, not
+// divided (session 12: seven divisions per call were most of a multi-sphere clump's rotation,
+// which calls this five times per step); a reciprocal's rounding (1e-16 relative) sits on terms
+// below 7e-5, so the result is that of the divided form to an ulp of 1.
 inline void sinc_cos_series(double x2, double& sinc, double& c) {
-  sinc = 1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0)));
-  c = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0 * (1.0 - x2 / 56.0)));
+  constexpr double k6 = 1.0 / 6.0, k20 = 1.0 / 20.0, k42 = 1.0 / 42.0, k72 = 1.0 / 72.0;
+  constexpr double k12 = 1.0 / 12.0, k30 = 1.0 / 30.0, k56 = 1.0 / 56.0;
+  sinc = 1.0 - x2 * k6 * (1.0 - x2 * k20 * (1.0 - x2 * k42 * (1.0 - x2 * k72)));
+  c = 1.0 - x2 * 0.5 * (1.0 - x2 * k12 * (1.0 - x2 * k30 * (1.0 - x2 * k56)));
 }
 
 // sin and cos of x; for |x| < 2e-2 (every rotation per time step in practice) by the series,
