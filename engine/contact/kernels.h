@@ -54,12 +54,13 @@ inline Normal jkr_normal_inline(const PairParams& p, const Geom& g, History& h) 
   }
   out.active = true;
   const double c = p.jkr_c > 0 ? p.jkr_c : jkr::c_coeff(p.gamma, p.Estar);
-  const double s = jkr::sqrt_contact_radius_warm(g.overlap, g.Rstar, c, h.aux);
+  const double inv_R = 1.0 / g.Rstar;  // the one division of the inversion (jkr.h)
+  const double s = jkr::sqrt_contact_radius_warm_inv(g.overlap, g.Rstar, inv_R, c, h.aux);
   h.aux = static_cast<float>(s);
   out.a = s * s;
   out.sn = 2.0 * p.Estar * out.a;
   const double k = p.jkr_k > 0 ? p.jkr_k : 4.0 * std::sqrt(std::numbers::pi * p.gamma * p.Estar);
-  out.fn = 4.0 * p.Estar * out.a * out.a * out.a / (3.0 * g.Rstar) - k * out.a * s;  // jkr::force
+  out.fn = (4.0 / 3.0) * p.Estar * out.a * out.a * out.a * inv_R - k * out.a * s;  // jkr::force
   out.fn_friction = std::abs(out.fn + 2.0 * jkr::pull_off_force(g.Rstar, p.gamma));
   return out;
 }
