@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <string>
 #include <random>
@@ -47,23 +48,42 @@ TEST(PerformancePaths, ThreadedStepOfASmallPackingHasTheSameHashFor1And2Threads)
   EXPECT_EQ(settle(1, 600, true), settle(2, 600, true));  // generic (function-pointer) path
 }
 
-TEST(PerformancePaths, WarmStartedJkrRadiusEqualsTheColdStartRootTo1e12) {
+// The root of s^4/R - c s - d polished in long double (Newton from the double root until the
+// step stops changing it): the reference for the double inversions' accuracy.
+long double polished_root(double d, double R, double c, double s0) {
+  long double s = s0;
+  for (int it = 0; it < 20; ++it) {
+    const long double g = s * s * s * s / R - c * s - d, dg = 4 * s * s * s / R - c;
+    s -= g / dg;
+  }
+  return s;
+}
+
+TEST(PerformancePaths, WarmAndColdJkrRadiiAreTheRootTo1e13) {
   const double R = 9e-6, gamma = 1.4e-3, E = 1.15e9;
   const double c = contact::jkr::c_coeff(gamma, E);
   const double dc = contact::jkr::critical_overlap(R, gamma, E);
   std::mt19937_64 rng(3);
-  double s_prev = 0, worst = 0;
+  double s_prev = 0, worst_warm = 0, worst_cold = 0;
   for (int k = 0; k < 20000; ++k) {
-    // a slow random walk of the overlap, with occasional jumps (poor guesses)
+    // a slow random walk of the overlap, with occasional jumps (poor guesses), and every 101st
+    // step near the critical overlap (where g' -> 0 and Newton converges slowest)
     const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;
     static double d = 0;
     d = (k % 997 == 0) ? dc + u * (5e-8 - dc) : std::clamp(d + (u - 0.5) * 2e-11, dc, 5e-8);
-    const double cold = contact::jkr::contact_radius(d, R, gamma, E);
-    const double s = contact::jkr::sqrt_contact_radius_warm(d, R, c, static_cast<float>(s_prev));
-    worst = std::max(worst, std::abs(s * s - cold) / cold);
-    s_prev = s;
+    const double dk = (k % 101 == 0) ? dc * (1 - 1e-3 * u) : d;
+    const double cold = contact::jkr::contact_radius(dk, R, gamma, E);
+    const double s = contact::jkr::sqrt_contact_radius_warm(dk, R, c, static_cast<float>(s_prev));
+    const long double ref = polished_root(dk, R, c, s);
+    const long double a_ref = ref * ref;
+    worst_warm = std::max(worst_warm, static_cast<double>(std::abs(s * s - a_ref) / a_ref));
+    worst_cold = std::max(worst_cold, static_cast<double>(std::abs(cold - a_ref) / a_ref));
+    if (dk == d) s_prev = s;
   }
-  EXPECT_LT(worst, 1e-12);
+  std::printf("worst relative error of the contact radius: warm %.2e, cold %.2e (tol 1e-13)\n", worst_warm,
+              worst_cold);
+  EXPECT_LT(worst_warm, 1e-13);
+  EXPECT_LT(worst_cold, 1e-13);
 }
 
 TEST(PerformancePaths, DevirtualisedLawGivesTheFunctionPointerPathsBits) {
