@@ -64,6 +64,13 @@ void first_half_clump(const Model& m, State& s, size_t c) {
     else if (p.y >= width) p.y -= width;
   }
   s.pos[c] = p;
+  if (t.lone_at_origin && t.isotropic) {
+    // a sphere: nothing depends on its orientation (no offset to rotate, omega = L / I), so
+    // it is not integrated; quat keeps the value it was inserted with (as LIGGGHTS' and
+    // LAMMPS' spheres have none). Saves the rotation, its series and the renormalisation.
+    s.omega[c] = t.inv_inertia.x * s.angmom[c];
+    return;
+  }
   Quat q = s.quat[c];
   if (t.isotropic) {  // one exact rotation about omega
     q = rotation_by(t.inv_inertia.x * s.angmom[c], dt) * q;

@@ -38,7 +38,7 @@ struct State {
   std::vector<int> clump_type;          // index into Model::types (setup)
   std::vector<int> clump_first_sphere;  // size n_clumps + 1 (setup)
   std::vector<Vec3> pos;                // m, centre of mass (integrate)
-  std::vector<Quat> quat;               // body(principal)->world rotation (integrate)
+  std::vector<Quat> quat;               // body(principal)->world rotation (integrate; a lone sphere's stays as inserted)
   std::vector<Vec3> vel;                // m/s (integrate)
   std::vector<Vec3> angmom;             // kg m^2/s, angular momentum, world frame (integrate)
   std::vector<Vec3> omega;              // rad/s, angular velocity, world frame (integrate)

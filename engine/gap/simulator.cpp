@@ -57,7 +57,11 @@ EngineSimulator::EngineSimulator(std::string exe, std::string cache_dir, int job
     : exe_(std::move(exe)), cache_(std::move(cache_dir)), jobs_(std::max(1, jobs)), threads_(std::max(1, threads)), keep_(keep),
       sched_(scheduler ? std::move(scheduler) : std::make_shared<batch::LocalScheduler>(jobs_)) {}
 
-std::string EngineSimulator::entry_dir(const scene::Scene& s) const { return cache_ + "/" + s.hash_of({""}); }
+// keyed by the whole scene and the engine's results version (a simulation another version ran
+// is not this version's result: scene/bed.h results_salt)
+std::string EngineSimulator::entry_dir(const scene::Scene& s) const {
+  return cache_ + "/" + s.hash_of({""}, scene::results_salt());
+}
 
 namespace {
 std::string tail_of(const std::string& path) {
@@ -122,7 +126,7 @@ std::vector<RunObservables> EngineSimulator::run(const std::vector<scene::Scene>
       fs::create_directories(dir);
       write_file_atomic(dir + "/scene.toml", scenes[i].to_toml());
       batch::Task t;
-      t.name = scenes[i].hash_of({""});
+      t.name = fs::path(dir).filename().string();  // the entry's key
       t.log = dir + "/run.log";
       t.append_log = false;
       t.commands.push_back({exe_, "run", dir + "/scene.toml", "--out", dir + "/run", "--threads", std::to_string(threads_), "--quiet"});

@@ -8,12 +8,15 @@
 #include <fstream>
 #include <sstream>
 
+#include "engine/core/results_version.h"
 #include "engine/core/state_io.h"
 #include "engine/util/atomic_file.h"
 #include "engine/util/errors.h"
 #include "engine/util/rng.h"
 
 namespace spreadlab::scene {
+
+std::string results_salt() { return "results=" + std::to_string(kResultsVersion) + ";"; }
 
 std::string bed_cache_key(const Scene& s) {
   std::vector<std::string> keys = {"powder.", "material.", "walls.", "contact.", "domain.", "base.", "bed.heap",
@@ -22,7 +25,8 @@ std::string bed_cache_key(const Scene& s) {
   // the heap is poured through the air when there is air drag; without it the air keys do not
   // matter (and the keys of beds made before the air existed stay valid)
   if (s.num("air.viscosity_multiplier") > 0) keys.push_back("air.");
-  return s.hash_of(keys);
+  // and the engine's results version: a bed another version poured is not this version's bed
+  return s.hash_of(keys, results_salt());
 }
 
 std::string bed_cache_dir(const Scene& s) {

@@ -302,8 +302,12 @@ std::string Scene::to_toml(const std::map<std::string, std::vector<std::string>>
   return o.str();
 }
 
-std::string Scene::hash_of(const std::vector<std::string>& prefixes) const {
+std::string Scene::hash_of(const std::vector<std::string>& prefixes, const std::string& salt) const {
   uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : salt) {  // none: the hash of the keys alone, as before the salt
+    h ^= c;
+    h *= 1099511628211ull;
+  }
   for (const auto& [k, v] : values_) {
     bool use = false;
     for (const auto& p : prefixes) use |= k.rfind(p, 0) == 0;

@@ -49,7 +49,8 @@ class Scene {
   // comments under their section header ("section" -> lines).
   std::string to_toml(const std::map<std::string, std::vector<std::string>>& derived = {}) const;
   // A stable hash of the values of the given keys (for caches keyed by parameters).
-  std::string hash_of(const std::vector<std::string>& key_prefixes) const;
+  // FNV-1a of `salt` (if any) and the keys under the prefixes with their values.
+  std::string hash_of(const std::vector<std::string>& key_prefixes, const std::string& salt = "") const;
 
   const std::string& source() const { return source_; }
 

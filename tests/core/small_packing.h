@@ -21,6 +21,9 @@ struct PackingSpec {
   std::vector<std::vector<SphereSpec>> shapes;  // clump types, drawn uniformly
   bool rolling = false;       // epsd rolling resistance (mu_r 0.1): the generic law path
   int parallel_min_spheres = -1;  // -1: the engine's default
+  // a one-sphere type's centre written as -0 (the same point): the stepping then takes the
+  // general clump path, not the lone sphere's (ClumpType::lone_at_origin needs +0)
+  bool general_sphere_path = false;
 };
 
 inline std::unique_ptr<World> small_packing(const PackingSpec& spec) {
@@ -36,6 +39,7 @@ inline std::unique_ptr<World> small_packing(const PackingSpec& spec) {
   for (const auto& shape : spec.shapes) {
     ClumpType t;
     t.shape = make_clump_template(shape);
+    if (spec.general_sphere_path && t.shape.centres.size() == 1) t.shape.centres[0].x = -0.0;
     m.types.push_back(t);
     for (const auto& s : shape) r_min = std::min(r_min, s.radius);
   }

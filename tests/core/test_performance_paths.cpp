@@ -10,8 +10,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <string>
 #include <random>
+#include <string>
+#include <tuple>
 
 #include "engine/contact/evaluate.h"
 #include "engine/contact/jkr.h"
@@ -149,4 +150,49 @@ TEST(PerformancePaths, MinImageShortcutsKeepTheFormulasBits) {
   EXPECT_TRUE(same(min_image(-0.0, 1.0), 0.0));  // the subtraction's +0, kept
   EXPECT_EQ(min_image(0.7, 0.0), 0.7);           // not periodic: unchanged
   EXPECT_GT(checked, 80000);
+}
+
+// A lone sphere (a one-sphere clump whose centre is +0) skips its rotated offset, its lever arm
+// and its orientation (forces.cpp contact_load, integrate.cpp): the positions, velocities,
+// angular momenta, spins and sphere forces of a settling packing of spheres are those of the
+// general clump path bit for bit after 800 steps; only the orientation differs: the lone
+// spheres keep the one they were inserted with, the general path turns it.
+TEST(PerformancePaths, LoneSpheresKeepEveryBitButTheirOrientation) {
+  auto run = [](bool general) {
+    test::PackingSpec spec;
+    spec.seed = 17;
+    spec.spacing = 19.5e-6;  // neighbours start 0.5-3.5 um apart
+    spec.layers = 4;
+    spec.shapes = {{{{0, 0, 0}, 9e-6}}, {{{0, 0, 0}, 8e-6}}, {{{0, 0, 0}, 9.5e-6}}};
+    spec.general_sphere_path = general;
+    std::unique_ptr<World> w = test::small_packing(spec);
+    const std::vector<Quat> q0 = w->state().quat;
+    size_t touching = 0;  // touching pairs summed over a sample every 100 steps
+    for (int k = 0; k < 30; ++k) {
+      w->run(100);
+      for (uint8_t t : w->state().nb.touching) touching += t;
+    }
+    return std::make_tuple(std::move(w), q0, touching);
+  };
+  auto [fast, q_fast0, touching] = run(false);
+  auto [general, q_general0, touching_general] = run(true);
+  const State& a = fast->state();
+  const State& b = general->state();
+  ASSERT_TRUE(fast->model().types[0].lone_at_origin);
+  ASSERT_FALSE(general->model().types[0].lone_at_origin);
+  ASSERT_EQ(a.n_clumps(), b.n_clumps());
+  auto same = [](const auto& x, const auto& y) {
+    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(x[0])) == 0;
+  };
+  EXPECT_TRUE(same(a.pos, b.pos));
+  EXPECT_TRUE(same(a.vel, b.vel));
+  EXPECT_TRUE(same(a.angmom, b.angmom));
+  EXPECT_TRUE(same(a.omega, b.omega));
+  EXPECT_TRUE(same(a.sphere_force, b.sphere_force));
+  EXPECT_TRUE(same(a.sphere_torque, b.sphere_torque));
+  EXPECT_TRUE(same(a.quat, q_fast0));       // not integrated
+  EXPECT_FALSE(same(b.quat, q_general0));   // turned (the spheres spin)
+  std::printf("lone spheres: %zu spheres, %zu touching pairs summed over 30 samples\n", a.n_spheres(), touching);
+  EXPECT_EQ(touching, touching_general);
+  EXPECT_GT(touching, 200u);  // the spheres collide and stick: the check has teeth
 }

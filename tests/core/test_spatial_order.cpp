@@ -158,7 +158,9 @@ TEST(SpatialOrder, SpheresWallSlotsAndListFollowTheirClumps) {
     ASSERT_EQ(s.nb.roll[k].y, before.nb.roll[k].y);
     ASSERT_EQ(s.nb.history(k).bonded, before.nb.history(k).bonded);
     ASSERT_EQ(s.nb.touching[k], before.nb.touching[k]);
-    if (s.nb.touching[k]) ASSERT_EQ(s.nb.force(k).z, before.nb.force(k).z);
+    if (s.nb.touching[k]) {
+      ASSERT_EQ(s.nb.force(k).z, before.nb.force(k).z);
+    }
   }
 }
 

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "engine/core/results_version.h"
+#include "engine/scene/bed.h"
 #include "engine/scene/scene.h"
 #include "engine/scene/spreading_case.h"
 #include "engine/util/errors.h"
@@ -82,6 +84,17 @@ TEST(SceneSchema, WrittenSceneParsesBackToTheSameValues) {
   EXPECT_EQ(back.hash_of({""}), s.hash_of({""}));
   EXPECT_NE(text.find("# derived: gamma used"), std::string::npos);
   EXPECT_NE(text.find("gap_over_D = 2.25  #"), std::string::npos);
+}
+
+// The caches of computed results key a scene with the engine's results version
+// (engine/core/results_version.h): a salt changes the hash, none leaves it as it was.
+TEST(SceneSchema, HashSaltKeysTheResultsVersion) {
+  Scene s;
+  s.set("blade.gap_over_D=2.25");
+  EXPECT_EQ(s.hash_of({""}, ""), s.hash_of({""}));
+  EXPECT_NE(s.hash_of({""}, "results=2;"), s.hash_of({""}));
+  EXPECT_NE(s.hash_of({""}, "results=2;"), s.hash_of({""}, "results=3;"));
+  EXPECT_EQ(spreadlab::scene::results_salt(), "results=" + std::to_string(spreadlab::kResultsVersion) + ";");
 }
 
 TEST(SceneSchema, SurfaceEnergyFollowsPaperEq4) {
