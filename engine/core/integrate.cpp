@@ -38,8 +38,16 @@ inline void rotate_about(int axis, double h, const Vec3& inv_I, Quat& q, Vec3& l
     nl.y = -s * lb.x + c * lb.y;
   }
   lb = nl;
-  const Quat r = axis == 0 ? Quat{hc, hs, 0, 0} : axis == 1 ? Quat{hc, 0, hs, 0} : Quat{hc, 0, 0, hs};
-  q = q * r;
+  // q * r for r = (hc, hs e_axis): the product with r's two zero components left out (16 ->
+  // 8 multiplications; the terms dropped are exact zeros)
+  const Quat a = q;
+  if (axis == 0) {
+    q = {a.w * hc - a.x * hs, a.w * hs + a.x * hc, a.y * hc + a.z * hs, a.z * hc - a.y * hs};
+  } else if (axis == 1) {
+    q = {a.w * hc - a.y * hs, a.x * hc - a.z * hs, a.w * hs + a.y * hc, a.z * hc + a.x * hs};
+  } else {
+    q = {a.w * hc - a.z * hs, a.x * hc + a.y * hs, a.y * hc - a.x * hs, a.w * hs + a.z * hc};
+  }
 }
 
 }  // namespace
