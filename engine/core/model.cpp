@@ -86,9 +86,9 @@ void Model::finalize() {
     t.inv_mass = 1.0 / t.mass;
     t.inv_inertia = {1.0 / t.inertia.x, 1.0 / t.inertia.y, 1.0 / t.inertia.z};
     t.isotropic = t.inertia.x == t.inertia.y && t.inertia.y == t.inertia.z;
-    t.lone_at_origin = t.shape.centres.size() == 1 && !std::signbit(t.shape.centres[0].x) &&
-                       !std::signbit(t.shape.centres[0].y) && !std::signbit(t.shape.centres[0].z) &&
-                       t.shape.centres[0].x == 0 && t.shape.centres[0].y == 0 && t.shape.centres[0].z == 0;
+    const auto plus_zero = [](double v) { return v == 0 && !std::signbit(v); };
+    t.lone_at_origin = t.shape.centres.size() == 1 && plus_zero(t.shape.centres[0].x) &&
+                       plus_zero(t.shape.centres[0].y) && plus_zero(t.shape.centres[0].z);
     t.d_v = t.shape.d_v();
   }
   if (!body_forces.empty() && !(air.viscosity >= 0 && air.density >= 0 && std::isfinite(air.viscosity) &&

@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "engine/analysis/csv.h"
+#include "engine/core/results_version.h"
 #include "engine/gap/bed_waves.h"
 #include "engine/scene/bed.h"
 #include "engine/util/atomic_file.h"
@@ -58,9 +59,9 @@ EngineSimulator::EngineSimulator(std::string exe, std::string cache_dir, int job
       sched_(scheduler ? std::move(scheduler) : std::make_shared<batch::LocalScheduler>(jobs_)) {}
 
 // keyed by the whole scene and the engine's results version (a simulation another version ran
-// is not this version's result: scene/bed.h results_salt)
+// is not this version's result: engine/core/results_version.h)
 std::string EngineSimulator::entry_dir(const scene::Scene& s) const {
-  return cache_ + "/" + s.hash_of({""}, scene::results_salt());
+  return cache_ + "/" + s.hash_of({""}, results_salt());
 }
 
 namespace {

@@ -16,8 +16,6 @@
 
 namespace spreadlab::scene {
 
-std::string results_salt() { return "results=" + std::to_string(kResultsVersion) + ";"; }
-
 std::string bed_cache_key(const Scene& s) {
   std::vector<std::string> keys = {"powder.", "material.", "walls.", "contact.", "domain.", "base.", "bed.heap",
                                    "bed.insert", "bed.settle", "run.seed", "run.dt_factor", "blade.start",

@@ -41,9 +41,6 @@ struct BedOptions {
 
 // The key of the bed cache for this scene.
 std::string bed_cache_key(const Scene& s);
-// "results=<kResultsVersion>;": mixed into the keys of every cache of computed results (the
-// beds here, the gap simulations), so that a new version of the engine's arithmetic misses them.
-std::string results_salt();
 std::string bed_cache_dir(const Scene& s);
 // The cached bed's file (cache_dir/bed-KEY.state).
 std::string bed_cache_path(const Scene& s);

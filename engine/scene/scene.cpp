@@ -304,19 +304,17 @@ std::string Scene::to_toml(const std::map<std::string, std::vector<std::string>>
 
 std::string Scene::hash_of(const std::vector<std::string>& prefixes, const std::string& salt) const {
   uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : salt) {  // none: the hash of the keys alone, as before the salt
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  for (const auto& [k, v] : values_) {
-    bool use = false;
-    for (const auto& p : prefixes) use |= k.rfind(p, 0) == 0;
-    if (!use) continue;
-    const std::string s = k + "=" + toml_value(v) + ";";
+  auto feed = [&h](const std::string& s) {  // FNV-1a
     for (unsigned char c : s) {
       h ^= c;
       h *= 1099511628211ull;
     }
+  };
+  feed(salt);  // none: the hash of the keys alone, as before the salt
+  for (const auto& [k, v] : values_) {
+    bool use = false;
+    for (const auto& p : prefixes) use |= k.rfind(p, 0) == 0;
+    if (use) feed(k + "=" + toml_value(v) + ";");
   }
   char buf[17];
   std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));

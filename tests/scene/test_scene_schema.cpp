@@ -6,7 +6,6 @@
 #include <gtest/gtest.h>
 
 #include "engine/core/results_version.h"
-#include "engine/scene/bed.h"
 #include "engine/scene/scene.h"
 #include "engine/scene/spreading_case.h"
 #include "engine/util/errors.h"
@@ -94,7 +93,7 @@ TEST(SceneSchema, HashSaltKeysTheResultsVersion) {
   EXPECT_EQ(s.hash_of({""}, ""), s.hash_of({""}));
   EXPECT_NE(s.hash_of({""}, "results=2;"), s.hash_of({""}));
   EXPECT_NE(s.hash_of({""}, "results=2;"), s.hash_of({""}, "results=3;"));
-  EXPECT_EQ(spreadlab::scene::results_salt(), "results=" + std::to_string(spreadlab::kResultsVersion) + ";");
+  EXPECT_EQ(spreadlab::results_salt(), "results=" + std::to_string(spreadlab::kResultsVersion) + ";");
 }
 
 TEST(SceneSchema, SurfaceEnergyFollowsPaperEq4) {
