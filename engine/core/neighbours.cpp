@@ -154,40 +154,58 @@ bool update_neighbours(const Model& model, State& s, bool force_rebuild) {
   const double extra = model.interaction_range + skin;
   const Grid g = make_grid(s, 2 * rmax + extra, width, 8 * n + 64);
 
-  // pass 1: row lengths
+  // One search per sphere (it was two: a counting pass, then the same search again to fill).
+  // Each thread collects the candidates of its rows, row after row, into a buffer of its own;
+  // once every row's length is known the rows' starts are summed, and each thread copies its
+  // rows into place, sorts them and carries the history over from the old row (both sorted by
+  // j). Both loops are schedule(static, 256), so a thread meets its rows in the second loop in
+  // the order it found them in the first; the list is the same whatever the thread count.
   std::vector<uint32_t> start(n + 1, 0);
-#pragma omp parallel for schedule(dynamic, 256)
-  for (size_t i = 0; i < n; ++i) {
-    uint32_t cnt = 0;
-    for_candidates(g, s, extra, width, i, [&](uint32_t) { ++cnt; });
-    start[i + 1] = cnt;
-  }
-  for (size_t i = 0; i < n; ++i) start[i + 1] += start[i];
-  // pass 2: fill, sort each row, carry the history over from the old row (both sorted by j)
-  std::vector<uint32_t> jj(start[n]);
-  std::vector<uint32_t> slot(start[n], 0u);  // the old entries' slots (the pool stays)
-  std::vector<uint8_t> touching(start[n], 0);
+  std::vector<uint32_t> jj, slot;  // slot: the old entries' slots (the pool stays)
+  std::vector<uint8_t> touching;
   const bool springs = model.law.rolling != nullptr;
   const bool old_springs = springs && nb.roll.size() == nb.j.size();
-  std::vector<Vec3> roll(springs ? start[n] : 0);
+  std::vector<Vec3> roll;
   // the old list is reused when its spheres are a prefix of the current ones (same count, or
   // clumps appended by World::add_clump, which keeps the indices of the spheres already there)
   const bool have_old = nb.valid && !nb.start.empty() && nb.start.size() <= n + 1;
   const size_t n_old = have_old ? nb.start.size() - 1 : 0;
-#pragma omp parallel for schedule(dynamic, 256)
-  for (size_t i = 0; i < n; ++i) {
-    uint32_t w = start[i];
-    for_candidates(g, s, extra, width, i, [&](uint32_t j) { jj[w++] = j; });
-    std::sort(jj.begin() + start[i], jj.begin() + start[i + 1]);
-    if (i >= n_old) continue;
-    uint32_t o = nb.start[i];
-    const uint32_t oe = nb.start[i + 1];
-    for (uint32_t k = start[i]; k < start[i + 1] && o < oe; ++k) {
-      while (o < oe && nb.j[o] < jj[k]) ++o;
-      if (o < oe && nb.j[o] == jj[k]) {
-        slot[k] = nb.slots.of[o];  // an entry without a slot has History{}
-        if (old_springs) roll[k] = nb.roll[o];
-        touching[k] = nb.touching[o];
+#pragma omp parallel
+  {
+    static thread_local std::vector<uint32_t> found;  // kept between builds: no reallocation
+    found.clear();
+#pragma omp for schedule(static, 256)
+    for (size_t i = 0; i < n; ++i) {
+      const size_t before = found.size();
+      for_candidates(g, s, extra, width, i, [&](uint32_t j) { found.push_back(j); });
+      start[i + 1] = static_cast<uint32_t>(found.size() - before);
+    }
+#pragma omp single
+    {
+      for (size_t i = 0; i < n; ++i) start[i + 1] += start[i];
+      jj.resize(start[n]);
+      slot.assign(start[n], 0u);
+      touching.assign(start[n], 0);
+      if (springs) roll.assign(start[n], {});
+    }
+    size_t pos = 0;
+#pragma omp for schedule(static, 256)
+    for (size_t i = 0; i < n; ++i) {
+      const uint32_t b = start[i], e = start[i + 1];
+      std::copy(found.begin() + static_cast<std::ptrdiff_t>(pos), found.begin() + static_cast<std::ptrdiff_t>(pos + (e - b)),
+                jj.begin() + b);
+      pos += e - b;
+      std::sort(jj.begin() + b, jj.begin() + e);
+      if (i >= n_old) continue;
+      uint32_t o = nb.start[i];
+      const uint32_t oe = nb.start[i + 1];
+      for (uint32_t k = b; k < e && o < oe; ++k) {
+        while (o < oe && nb.j[o] < jj[k]) ++o;
+        if (o < oe && nb.j[o] == jj[k]) {
+          slot[k] = nb.slots.of[o];  // an entry without a slot has History{}
+          if (old_springs) roll[k] = nb.roll[o];
+          touching[k] = nb.touching[o];
+        }
       }
     }
   }

@@ -314,6 +314,7 @@ std::string Scene::hash_of(const std::vector<std::string>& prefixes, const std::
   for (const auto& [k, v] : values_) {
     bool use = false;
     for (const auto& p : prefixes) use |= k.rfind(p, 0) == 0;
+    if (const KeySpec* spec = find_key(k); spec && spec->neutral) use = false;
     if (use) feed(k + "=" + toml_value(v) + ";");
   }
   char buf[17];

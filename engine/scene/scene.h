@@ -22,6 +22,9 @@ struct KeySpec {
   double min = -1e300, max = 1e300;  // inclusive range for numbers (and array elements)
   std::vector<std::string> choices;  // allowed strings (empty = any)
   std::string doc;            // one-line comment, with the unit
+  // A setting that cannot change any result, only the speed (tested bit for bit): left out of
+  // every hash (the run caches, the bed cache), so its value shares their entries.
+  bool neutral = false;
 };
 
 // The schema: all keys, in the order they are written.

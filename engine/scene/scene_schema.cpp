@@ -24,6 +24,11 @@ KeySpec S(const char* k, const char* def, std::vector<std::string> choices, cons
 KeySpec A(const char* k, std::vector<double> def, double lo, double hi, const char* doc) {
   return {k, Kind::DoubleArray, std::move(def), lo, hi, {}, doc};
 }
+// a neutral key (KeySpec::neutral): speed only, left out of the hashes
+KeySpec N(KeySpec k) {
+  k.neutral = true;
+  return k;
+}
 }  // namespace
 
 const std::vector<KeySpec>& schema() {
@@ -98,6 +103,8 @@ const std::vector<KeySpec>& schema() {
         "relabel the clumps along a Morton curve when the bed is made (cache locality; changes only the forces' summation order, so the last bits). Off: with one clump type per clump the type lookups then scatter, and the paper-lite case ran 7 % slower (docs/performance.md)"),
       B("run.store_pair_torque", false,
         "keep the torque on the partner of every neighbour-list entry instead of recomputing it in the gather when the law has no rolling model: the same results bit for bit, 1-5 % faster, about 70 B per sphere more (docs/performance.md)"),
+      N(D("run.skin_over_rmin", 0.4, 0.05, 10,
+          "Verlet skin over the smallest sphere radius: the neighbour list holds the pairs within their contact range plus the skin and is rebuilt when a sphere has moved half of it. Speed only: the results are the same bit for bit (tests/core/test_neighbours.cpp); larger, fewer rebuilds and longer lists; 0.4 to 1.2 were within 2 % of each other on the fast gap tier (docs/performance.md)")),
       D("run.max_speed_over_U", 100, 2, 1e6, "a clump faster than this x U is a blow-up"),
       // --- output
       D("output.flow_window_over_t0", 0.01, 1e-4, 10, "sampling window of the mass flow through the gap, in t0 = D/U"),

@@ -26,7 +26,7 @@ Model soften(const Model& full, const Scene& s, double factor) {
     m.materials[i].gamma = scaled_gamma(s, m.materials[i].E);
   }
   m.stepping.dt = s.num("run.dt_factor") * rayleigh_time(m.min_sphere_radius(), m.materials[0]);
-  m.stepping.skin = 0;  // re-derived by finalize
+  // the skin stays the full model's (the same spheres)
   return m;
 }
 
@@ -103,6 +103,7 @@ Model build_model(const Scene& s, const Powder& powder) {
   double rmin = 1e300;
   for (const auto& t : m.types) rmin = std::min(rmin, t.shape.min_radius());
   m.stepping.dt = s.num("run.dt_factor") * rayleigh_time(rmin, p);
+  m.stepping.skin = s.num("run.skin_over_rmin") * rmin;
   return m;
 }
 

@@ -16,6 +16,7 @@
 #include "engine/core/hash.h"
 #include "engine/core/neighbours.h"
 #include "engine/core/world.h"
+#include "small_packing.h"
 
 using namespace spreadlab;
 
@@ -75,6 +76,48 @@ TEST(Neighbours, ForcedRebuildsMidContactKeepHistoryBitIdentical) {
   EXPECT_GT(plain.second, 0.0);  // the tangential history was loaded
   EXPECT_EQ(plain.first, rebuilt.first);
   EXPECT_NE(plain.first, dropped.first);  // losing the history shows
+}
+
+// The skin decides which pairs the list holds and when it is rebuilt, never a force: entries
+// beyond contact carry no history and add nothing, so a packing settling with JKR, friction and
+// rolling springs follows the same trajectory bit for bit with skins of 0.1 to 1.6 x the
+// smallest radius, rebuilt 4x more or less often (why run.skin_over_rmin is a speed setting
+// that the caches leave out of their keys). Fails if a rebuild dropped or reset a contact that
+// still acts, or an entry beyond contact changed a sum.
+TEST(Neighbours, TheSkinChangesTheRebuildsButNotTheTrajectory) {
+  auto run = [](double skin_over_rmin, bool rolling) {
+    test::PackingSpec spec;
+    spec.layers = 3;
+    spec.rolling = rolling;
+    spec.shapes = {{{{0, 0, 0}, 10e-6}}, {{{-4e-6, 0, 0}, 8e-6}, {{5e-6, 1e-6, 0}, 7e-6}}};
+    spec.skin = skin_over_rmin * 7e-6;
+    const auto w = test::small_packing(spec);
+    size_t touching = 0;
+    for (int k = 0; k < 1500; ++k) {
+      w->step();
+      for (uint8_t t : w->state().nb.touching) touching += t;
+    }
+    return std::make_tuple(state_hash(w->state()), w->state().nb.builds, w->state().nb.size(), touching);
+  };
+  for (const bool rolling : {false, true}) {
+    const auto base = run(0.4, rolling);
+    EXPECT_GT(std::get<3>(base), 2000u);  // the packing is in contact
+    for (const double f : {0.1, 1.6}) {
+      const auto other = run(f, rolling);
+      std::printf("skin %.1f x r_min, rolling %d: hash %s (0.4: %s), %zu builds (%zu), %zu entries (%zu)\n", f,
+                  rolling, hash_hex(std::get<0>(other)).c_str(), hash_hex(std::get<0>(base)).c_str(),
+                  static_cast<size_t>(std::get<1>(other)), static_cast<size_t>(std::get<1>(base)), std::get<2>(other),
+                  std::get<2>(base));
+      EXPECT_EQ(std::get<0>(other), std::get<0>(base));
+      EXPECT_EQ(std::get<3>(other), std::get<3>(base));  // the same contacts, step by step
+      if (f < 0.4) {
+        EXPECT_GT(std::get<1>(other), std::get<1>(base));
+      } else {
+        EXPECT_LT(std::get<1>(other), std::get<1>(base));
+        EXPECT_GT(std::get<2>(other), std::get<2>(base));
+      }
+    }
+  }
 }
 
 // Adding clumps mid-run (pouring, insertion) appends spheres; the contacts of the clumps already

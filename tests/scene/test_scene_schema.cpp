@@ -12,6 +12,8 @@
 
 using spreadlab::InputError;
 using spreadlab::scene::Scene;
+using spreadlab::scene::find_key;
+using spreadlab::scene::schema;
 
 namespace {
 std::string error_of(const std::string& text) {
@@ -94,6 +96,25 @@ TEST(SceneSchema, HashSaltKeysTheResultsVersion) {
   EXPECT_NE(s.hash_of({""}, "results=2;"), s.hash_of({""}));
   EXPECT_NE(s.hash_of({""}, "results=2;"), s.hash_of({""}, "results=3;"));
   EXPECT_EQ(spreadlab::results_salt(), "results=" + std::to_string(spreadlab::kResultsVersion) + ";");
+}
+
+// A neutral key (KeySpec::neutral: speed only, the same results bit for bit, e.g. the Verlet
+// skin; tests/core/test_neighbours.cpp) is left out of every hash, so runs that differ in it
+// share their cache entries, and adding one to the schema keeps every existing cache key.
+TEST(SceneSchema, NeutralKeysAreLeftOutOfTheHashes) {
+  Scene s;
+  const std::string h = s.hash_of({""}), h_run = s.hash_of({"run."});
+  ASSERT_NE(find_key("run.skin_over_rmin"), nullptr);
+  EXPECT_TRUE(find_key("run.skin_over_rmin")->neutral);
+  s.set("run.skin_over_rmin=1.2");
+  EXPECT_DOUBLE_EQ(s.num("run.skin_over_rmin"), 1.2);
+  EXPECT_EQ(s.hash_of({""}), h);
+  EXPECT_EQ(s.hash_of({"run."}), h_run);
+  s.set("run.seed=8");  // a key that changes results does change them
+  EXPECT_NE(s.hash_of({""}), h);
+  size_t neutral = 0;
+  for (const auto& k : schema()) neutral += k.neutral;
+  EXPECT_EQ(neutral, 1u);  // only what a test shows to be neutral (add it here with its test)
 }
 
 TEST(SceneSchema, SurfaceEnergyFollowsPaperEq4) {
