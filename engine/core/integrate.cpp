@@ -1,6 +1,7 @@
 #include "engine/core/integrate.h"
 
 #include <cmath>
+#include <type_traits>
 
 #include "engine/core/forces.h"
 #include "engine/core/model.h"
@@ -16,38 +17,141 @@ inline Vec3 omega_of(const Quat& q, const Vec3& L, const ClumpType& t) {
   return rotate(q, Vec3{lb.x * t.inv_inertia.x, lb.y * t.inv_inertia.y, lb.z * t.inv_inertia.z});
 }
 
-// Exact free rotation about body axis `axis` for time h, given body-frame momentum lb.
-inline void rotate_about(int axis, double h, const Vec3& inv_I, Quat& q, Vec3& lb) {
-  const double w = (axis == 0 ? lb.x * inv_I.x : axis == 1 ? lb.y * inv_I.y : lb.z * inv_I.z);
-  const double ang = w * h;
+// The rotation of a multi-sphere clump written once for any number type T: double (one clump),
+// or a vector of two doubles whose lanes are two clumps (first_half_clump_pair). The operations
+// are the same, so each lane gets the bits one clump alone gets (no FMA: -ffp-contract=off).
+// The two branches of the scalar code are range tests (the sine series for |x| < 2e-2, the
+// one-step renormalisation for | |q|^2 - 1 | < 1e-8): the lanes take the series and the one
+// step and report in `ok` whether every lane was in range; if not the pair is redone one clump
+// at a time.
+template <class T>
+struct Rot {
+  T qw, qx, qy, qz;  // orientation
+  T lx, ly, lz;      // body-frame angular momentum
+};
+
+using Lanes = double __attribute__((vector_size(16)));
+
+// sine and cosine of the half angle x: the series, or (double only) libm outside its range
+inline void half_sin_cos(double x, double& s, double& c, bool&) { sin_cos(x, s, c); }
+inline void half_sin_cos(const Lanes& x, Lanes& s, Lanes& c, bool& ok) {
+  const auto in = (x < 2e-2) & (x > -2e-2);
+  ok = ok && in[0] && in[1];
+  Lanes sinc;
+  sinc_cos_series(x * x, sinc, c);
+  s = x * sinc;
+}
+
+// Exact free rotation about body axis `axis` for time h, given body-frame momentum (r.l*).
+template <int axis, class T>
+inline void rotate_about(const T& h, const Vec3& inv_I_lo, const Vec3& inv_I_hi, Rot<T>& r, bool& ok) {
+  T w;
+  if constexpr (std::is_same_v<T, double>) {
+    w = axis == 0 ? r.lx * inv_I_lo.x : axis == 1 ? r.ly * inv_I_lo.y : r.lz * inv_I_lo.z;
+  } else {
+    const T ix{inv_I_lo.x, inv_I_hi.x}, iy{inv_I_lo.y, inv_I_hi.y}, iz{inv_I_lo.z, inv_I_hi.z};
+    w = axis == 0 ? r.lx * ix : axis == 1 ? r.ly * iy : r.lz * iz;
+  }
+  const T ang = w * h;
   // the half angle's sine and cosine make the quaternion below; the momentum turns by the
   // full angle, from them by the double-angle formulas (one series or libm call, not two)
-  double hs, hc;
-  sin_cos(0.5 * ang, hs, hc);
-  const double s = 2.0 * hs * hc, c = 1.0 - 2.0 * hs * hs;
+  T hs, hc;
+  half_sin_cos(0.5 * ang, hs, hc, ok);
+  const T s = 2.0 * hs * hc, c = 1.0 - 2.0 * hs * hs;
   // the body turns by +ang about the axis, so body components of L turn by -ang
-  Vec3 nl = lb;
-  if (axis == 0) {
-    nl.y = c * lb.y + s * lb.z;
-    nl.z = -s * lb.y + c * lb.z;
-  } else if (axis == 1) {
-    nl.z = c * lb.z + s * lb.x;
-    nl.x = -s * lb.z + c * lb.x;
+  const T lx = r.lx, ly = r.ly, lz = r.lz;
+  if constexpr (axis == 0) {
+    r.ly = c * ly + s * lz;
+    r.lz = -s * ly + c * lz;
+  } else if constexpr (axis == 1) {
+    r.lz = c * lz + s * lx;
+    r.lx = -s * lz + c * lx;
   } else {
-    nl.x = c * lb.x + s * lb.y;
-    nl.y = -s * lb.x + c * lb.y;
+    r.lx = c * lx + s * ly;
+    r.ly = -s * lx + c * ly;
   }
-  lb = nl;
   // q * r for r = (hc, hs e_axis): the product with r's two zero components left out (16 ->
   // 8 multiplications; the terms dropped are exact zeros)
-  const Quat a = q;
-  if (axis == 0) {
-    q = {a.w * hc - a.x * hs, a.w * hs + a.x * hc, a.y * hc + a.z * hs, a.z * hc - a.y * hs};
-  } else if (axis == 1) {
-    q = {a.w * hc - a.y * hs, a.x * hc - a.z * hs, a.w * hs + a.y * hc, a.z * hc + a.x * hs};
+  const T w0 = r.qw, x0 = r.qx, y0 = r.qy, z0 = r.qz;
+  if constexpr (axis == 0) {
+    r.qw = w0 * hc - x0 * hs, r.qx = w0 * hs + x0 * hc, r.qy = y0 * hc + z0 * hs, r.qz = z0 * hc - y0 * hs;
+  } else if constexpr (axis == 1) {
+    r.qw = w0 * hc - y0 * hs, r.qx = x0 * hc - z0 * hs, r.qy = w0 * hs + y0 * hc, r.qz = z0 * hc + x0 * hs;
   } else {
-    q = {a.w * hc - a.z * hs, a.x * hc + a.y * hs, a.y * hc - a.x * hs, a.w * hs + a.z * hc};
+    r.qw = w0 * hc - z0 * hs, r.qx = x0 * hc + y0 * hs, r.qy = y0 * hc - x0 * hs, r.qz = w0 * hs + z0 * hc;
   }
+}
+
+// From the orientation and world momentum (wx, wy, wz) to the new orientation after dt (the
+// splitting x(h) y(h) z(dt) y(h) x(h), h = dt / 2), renormalised, and omega there; the world
+// momentum is replaced by omega. inv_I_lo/hi: the inverse principal inertias of the clump(s).
+template <class T>
+inline void rotate_clump(double h, double dt, const Vec3& inv_I_lo, const Vec3& inv_I_hi, T& qw, T& qx, T& qy,
+                         T& qz, T& wx, T& wy, T& wz, bool& ok) {
+  Rot<T> r{qw, qx, qy, qz, wx, wy, wz};
+  const T nx = -qx, ny = -qy, nz = -qz;  // rotate_inv: the conjugate
+  rotate_parts(qw, nx, ny, nz, r.lx, r.ly, r.lz);
+  const T th = T{} + h, tdt = T{} + dt;
+  rotate_about<0>(th, inv_I_lo, inv_I_hi, r, ok);
+  rotate_about<1>(th, inv_I_lo, inv_I_hi, r, ok);
+  rotate_about<2>(tdt, inv_I_lo, inv_I_hi, r, ok);
+  rotate_about<1>(th, inv_I_lo, inv_I_hi, r, ok);
+  rotate_about<0>(th, inv_I_lo, inv_I_hi, r, ok);
+  // renormalised: one Newton step from 1 (vec3.h renormalized; double outside its range)
+  T e;
+  const T f = renormalizing_factor(r.qw, r.qx, r.qy, r.qz, e);
+  if constexpr (std::is_same_v<T, double>) {
+    if (e > -1e-8 && e < 1e-8) {
+      qw = r.qw * f, qx = r.qx * f, qy = r.qy * f, qz = r.qz * f;
+    } else {
+      const Quat q = normalized(Quat{r.qw, r.qx, r.qy, r.qz});
+      qw = q.w, qx = q.x, qy = q.y, qz = q.z;
+    }
+  } else {
+    const auto in = (e > -1e-8) & (e < 1e-8);
+    ok = ok && in[0] && in[1];
+    qw = r.qw * f, qx = r.qx * f, qy = r.qy * f, qz = r.qz * f;
+  }
+  // omega for the new orientation (omega_of): body momentum of the world one, scaled, back
+  T bx = wx, by = wy, bz = wz;
+  const T mx = -qx, my = -qy, mz = -qz;
+  rotate_parts(qw, mx, my, mz, bx, by, bz);
+  if constexpr (std::is_same_v<T, double>) {
+    bx = bx * inv_I_lo.x, by = by * inv_I_lo.y, bz = bz * inv_I_lo.z;
+  } else {
+    bx = bx * T{inv_I_lo.x, inv_I_hi.x}, by = by * T{inv_I_lo.y, inv_I_hi.y}, bz = bz * T{inv_I_lo.z, inv_I_hi.z};
+  }
+  rotate_parts(qw, qx, qy, qz, bx, by, bz);
+  wx = bx, wy = by, wz = bz;
+}
+
+// A clump whose rotation is the general one (not a sphere, not isotropic).
+inline bool general_rotation(const ClumpType& t) { return !t.isotropic; }
+
+// The kick and drift of clump c: everything of first_half_clump but the orientation.
+inline void kick_drift(const Model& m, State& s, size_t c, const ClumpType& t) {
+  const double dt = m.stepping.dt, h = 0.5 * dt;
+  const double width = m.domain.periodic_y ? m.domain.width : 0.0;
+  const ClumpLoad L = kick_load(m, s, c);
+  s.vel[c] += (h * t.inv_mass) * L.force;
+  s.angmom[c] += h * L.torque;
+  Vec3 p = s.pos[c] + dt * s.vel[c];
+  if (width > 0) {
+    if (p.y < 0) p.y += width;
+    else if (p.y >= width) p.y -= width;
+  }
+  s.pos[c] = p;
+}
+
+// The general rotation of clump c alone (T = double).
+inline void rotate_one(const Model& m, State& s, size_t c, const ClumpType& t) {
+  const double dt = m.stepping.dt;
+  Quat& q = s.quat[c];
+  const Vec3& L = s.angmom[c];
+  Vec3 w = L;
+  bool ok = true;
+  rotate_clump(0.5 * dt, dt, t.inv_inertia, t.inv_inertia, q.w, q.x, q.y, q.z, w.x, w.y, w.z, ok);
+  s.omega[c] = w;
 }
 
 }  // namespace
@@ -60,18 +164,9 @@ void update_omega(const Model& m, State& s) {
 }
 
 void first_half_clump(const Model& m, State& s, size_t c) {
-  const double dt = m.stepping.dt, h = 0.5 * dt;
-  const double width = m.domain.periodic_y ? m.domain.width : 0.0;
+  const double dt = m.stepping.dt;
   const ClumpType& t = m.types[static_cast<size_t>(s.clump_type[c])];
-  const ClumpLoad L = kick_load(m, s, c);
-  s.vel[c] += (h * t.inv_mass) * L.force;
-  s.angmom[c] += h * L.torque;
-  Vec3 p = s.pos[c] + dt * s.vel[c];
-  if (width > 0) {
-    if (p.y < 0) p.y += width;
-    else if (p.y >= width) p.y -= width;
-  }
-  s.pos[c] = p;
+  kick_drift(m, s, c, t);
   if (t.lone_at_origin && t.isotropic) {
     // a sphere: nothing depends on its orientation (no offset to rotate, omega = L / I), so
     // it is not integrated; quat keeps the value it was inserted with (as LIGGGHTS' and
@@ -79,21 +174,42 @@ void first_half_clump(const Model& m, State& s, size_t c) {
     s.omega[c] = t.inv_inertia.x * s.angmom[c];
     return;
   }
-  Quat q = s.quat[c];
   if (t.isotropic) {  // one exact rotation about omega
-    q = rotation_by(t.inv_inertia.x * s.angmom[c], dt) * q;
-  } else {
-    const Vec3& inv_I = t.inv_inertia;
-    Vec3 lb = rotate_inv(q, s.angmom[c]);
-    rotate_about(0, h, inv_I, q, lb);
-    rotate_about(1, h, inv_I, q, lb);
-    rotate_about(2, dt, inv_I, q, lb);
-    rotate_about(1, h, inv_I, q, lb);
-    rotate_about(0, h, inv_I, q, lb);
+    const Quat q = renormalized(rotation_by(t.inv_inertia.x * s.angmom[c], dt) * s.quat[c]);
+    s.quat[c] = q;
+    s.omega[c] = omega_of(q, s.angmom[c], t);
+    return;
   }
-  q = renormalized(q);
-  s.quat[c] = q;
-  s.omega[c] = omega_of(q, s.angmom[c], t);
+  rotate_one(m, s, c, t);
+}
+
+bool first_half_clump_pair(const Model& m, State& s, size_t c) {
+  const ClumpType& t0 = m.types[static_cast<size_t>(s.clump_type[c])];
+  const ClumpType& t1 = m.types[static_cast<size_t>(s.clump_type[c + 1])];
+  if (!general_rotation(t0) || !general_rotation(t1)) {
+    first_half_clump(m, s, c);
+    first_half_clump(m, s, c + 1);
+    return false;
+  }
+  kick_drift(m, s, c, t0);
+  kick_drift(m, s, c + 1, t1);
+  const Quat &a = s.quat[c], &b = s.quat[c + 1];
+  const Vec3 &la = s.angmom[c], &lb = s.angmom[c + 1];
+  Lanes qw{a.w, b.w}, qx{a.x, b.x}, qy{a.y, b.y}, qz{a.z, b.z};
+  Lanes wx{la.x, lb.x}, wy{la.y, lb.y}, wz{la.z, lb.z};
+  bool ok = true;
+  const double dt = m.stepping.dt;
+  rotate_clump(0.5 * dt, dt, t0.inv_inertia, t1.inv_inertia, qw, qx, qy, qz, wx, wy, wz, ok);
+  if (!ok) {  // a lane out of the series' or the renormalisation's range: one at a time
+    rotate_one(m, s, c, t0);
+    rotate_one(m, s, c + 1, t1);
+    return false;
+  }
+  s.quat[c] = {qw[0], qx[0], qy[0], qz[0]};
+  s.quat[c + 1] = {qw[1], qx[1], qy[1], qz[1]};
+  s.omega[c] = {wx[0], wy[0], wz[0]};
+  s.omega[c + 1] = {wx[1], wy[1], wz[1]};
+  return true;
 }
 
 void second_half_clump(const Model& m, State& s, size_t c, const ClumpLoad& L) {
@@ -123,7 +239,11 @@ void spheres_clump(const Model& m, State& s, size_t c) {
 void integrate_first_half(const Model& m, State& s) {
   const size_t nc = s.n_clumps();
 #pragma omp parallel for schedule(static)
-  for (size_t c = 0; c < nc; ++c) first_half_clump(m, s, c);
+  for (size_t p = 0; p < (nc + 1) / 2; ++p) {
+    const size_t c = 2 * p;
+    if (c + 1 < nc) first_half_clump_pair(m, s, c);
+    else first_half_clump(m, s, c);
+  }
 }
 
 void integrate_second_half(const Model& m, State& s) {

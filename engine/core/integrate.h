@@ -27,6 +27,11 @@ void update_spheres(const Model& model, State& state);
 // The same stages for one clump c (World::step fuses them into one loop per phase; the stages
 // above are loops over these).
 void first_half_clump(const Model& model, State& state, size_t c);
+// first_half_clump of clumps c and c + 1: when both rotate in general (not isotropic), their
+// rotations side by side in the two lanes of a vector register, the same operations, so the same
+// bits as one at a time (tests/core/test_integrate.cpp). Returns whether the lanes were used
+// (false: a clump isotropic, or a lane outside the series' range, so one at a time).
+bool first_half_clump_pair(const Model& model, State& state, size_t c);
 void spheres_clump(const Model& model, State& state, size_t c);
 // with the load the force stage just summed (reduce_clump); time is not advanced
 void second_half_clump(const Model& model, State& state, size_t c, const ClumpLoad& load);

@@ -50,7 +50,10 @@ inline Quat normalized(const Quat& q) {
 // divided (session 12: seven divisions per call were most of a multi-sphere clump's rotation,
 // which calls this five times per step); a reciprocal's rounding (1e-16 relative) sits on terms
 // below 7e-5, so the result is that of the divided form to an ulp of 1.
-inline void sinc_cos_series(double x2, double& sinc, double& c) {
+// T: double, or a vector of doubles whose lanes are clumps (engine/core/integrate.cpp): the
+// same operations either way, so the same bits lane by lane.
+template <class T>
+constexpr void sinc_cos_series(const T& x2, T& sinc, T& c) {
   constexpr double k6 = 1.0 / 6.0, k20 = 1.0 / 20.0, k42 = 1.0 / 42.0, k72 = 1.0 / 72.0;
   constexpr double k12 = 1.0 / 12.0, k30 = 1.0 / 30.0, k56 = 1.0 / 56.0;
   sinc = 1.0 - x2 * k6 * (1.0 - x2 * k20 * (1.0 - x2 * k42 * (1.0 - x2 * k72)));
@@ -96,22 +99,36 @@ inline Quat rotation_by(const Vec3& w, double dt) {
 // q / |q| for a quaternion that is unit to rounding (after a product of unit quaternions): one
 // Newton step of 1/sqrt from 1, whose error (3/8 e^2 for |q|^2 = 1 + e) is below rounding for
 // |e| < 1e-8; otherwise the plain form.
+// The Newton step's factor and the error e = |q|^2 - 1 it is valid for (|e| < 1e-8), for any T
+// as sinc_cos_series.
+template <class T>
+constexpr T renormalizing_factor(const T& w, const T& x, const T& y, const T& z, T& e) {
+  e = w * w + x * x + y * y + z * z - 1.0;
+  return 1.0 - 0.5 * e;
+}
 inline Quat renormalized(const Quat& q) {
-  const double n2 = q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z;
-  const double e = n2 - 1.0;
-  if (e > -1e-8 && e < 1e-8) {
-    const double s = 1.0 - 0.5 * e;
-    return {q.w * s, q.x * s, q.y * s, q.z * s};
-  }
+  double e;
+  const double s = renormalizing_factor(q.w, q.x, q.y, q.z, e);
+  if (e > -1e-8 && e < 1e-8) return {q.w * s, q.x * s, q.y * s, q.z * s};
   return normalized(q);
 }
 
 // Rotate v by q: world = R(q) * body.
+// Component form for any T (as sinc_cos_series): t = 2 q_vec x v; v' = v + w t + q_vec x t.
+template <class T>
+constexpr void rotate_parts(const T& qw, const T& qx, const T& qy, const T& qz, T& vx, T& vy, T& vz) {
+  const T tx = 2.0 * (qy * vz - qz * vy), ty = 2.0 * (qz * vx - qx * vz), tz = 2.0 * (qx * vy - qy * vx);
+  const T ox = vx + qw * tx + (qy * tz - qz * ty);
+  const T oy = vy + qw * ty + (qz * tx - qx * tz);
+  const T oz = vz + qw * tz + (qx * ty - qy * tx);
+  vx = ox;
+  vy = oy;
+  vz = oz;
+}
 constexpr Vec3 rotate(const Quat& q, const Vec3& v) {
-  // t = 2 q_vec x v; v' = v + w t + q_vec x t
-  const Vec3 u{q.x, q.y, q.z};
-  const Vec3 t = 2.0 * cross(u, v);
-  return v + q.w * t + cross(u, t);
+  Vec3 o = v;
+  rotate_parts(q.w, q.x, q.y, q.z, o.x, o.y, o.z);
+  return o;
 }
 
 // Inverse rotation: body = R(q)^T * world.

@@ -104,15 +104,19 @@ void World::step() {
 #pragma omp parallel if (par)
   {
 #pragma omp for schedule(static) reduction(max : max2)
-    for (size_t c = 0; c < nc; ++c) {
-      first_half_clump(m, s, c);
-      spheres_clump(m, s, c);
-      if (check_moves)
-        for (int i = s.clump_first_sphere[c]; i < s.clump_first_sphere[c + 1]; ++i) {
-          Vec3 d = s.sphere_pos[i] - nb.ref_pos[i];
-          d.y = min_image(d.y, width);
-          max2 = std::max(max2, norm2(d));
-        }
+    for (size_t p = 0; p < (nc + 1) / 2; ++p) {  // clumps two at a time (first_half_clump_pair)
+      const size_t c0 = 2 * p, c1 = std::min(c0 + 2, nc);
+      if (c1 - c0 == 2) first_half_clump_pair(m, s, c0);
+      else first_half_clump(m, s, c0);
+      for (size_t c = c0; c < c1; ++c) {
+        spheres_clump(m, s, c);
+        if (check_moves)
+          for (int i = s.clump_first_sphere[c]; i < s.clump_first_sphere[c + 1]; ++i) {
+            Vec3 d = s.sphere_pos[i] - nb.ref_pos[i];
+            d.y = min_image(d.y, width);
+            max2 = std::max(max2, norm2(d));
+          }
+      }
     }
   }
   const double skin = m.stepping.skin;

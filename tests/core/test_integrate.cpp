@@ -13,9 +13,12 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <iterator>
 #include <vector>
 
 #include "engine/contact/registry.h"
+#include "engine/core/integrate.h"
 #include "engine/core/world.h"
 
 using namespace spreadlab;
@@ -165,4 +168,52 @@ TEST(Integrate, DivisionFreeRotationAndRenormalisationEqualThePlainForms) {
     for (double d : {a.w - b.w, a.x - b.x, a.y - b.y, a.z - b.z}) worst_norm = std::max(worst_norm, std::abs(d));
   }
   EXPECT_LT(worst_norm, 4e-16);
+}
+
+// first_half_clump_pair (two general rotations in the lanes of a vector register) gives the
+// bits of first_half_clump one clump at a time: an asymmetric clump, a dimer, a lone sphere and
+// an isotropic clump in every pairing, spun from slowly to beyond the sine series' range
+// (|w| dt / 4 > 2e-2: the pair then goes one at a time), under gravity and a torque, 200
+// steps. Fails if an operation of the lane form differs from the scalar one in order or kind.
+TEST(Integrate, TwoClumpsInVectorLanesGetTheBitsOfOneAtATime) {
+  Model m = free_body_model(2e-8);
+  m.stepping.gravity = {0, 0, -9.81};
+  ClumpType dimer, ball, iso;
+  dimer.shape = make_clump_template({{{-5e-6, 0, 0}, 8e-6}, {{5e-6, 0, 0}, 8e-6}}, "dimer");
+  ball.shape = make_clump_template({{{0, 0, 0}, 9e-6}}, "ball");
+  iso.shape = make_clump_template({{{0, 0, 0}, 9e-6}}, "iso");
+  iso.shape.centres[0].x = -0.0;  // the same sphere, through the general (not lone) path
+  m.types.push_back(dimer);
+  m.types.push_back(ball);
+  m.types.push_back(iso);
+  World w(m);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const int types[] = {0, 0, 1, 0, 0, 0, 2, 1, 1, 3, 0, 0, 0};  // pairs: 3 general, 3 not
+  for (size_t k = 0; k < std::size(types); ++k) {
+    const Quat q = normalized(Quat{u(rng), u(rng), u(rng), u(rng)});
+    const Vec3 v{u(rng), u(rng), u(rng)}, spin{4e4 * u(rng), 4e4 * u(rng), 4e4 * u(rng)};
+    // clump 5 (paired with the general clump 4): |w| dt / 4 ~ 0.07, libm's sine
+    w.add_clump(types[k], {100e-6 * static_cast<double>(k), 0, 50e-6}, q, v, k == 5 ? Vec3{2e7, -1e7, 1e7} : spin);
+  }
+  w.prepare();
+  State one = w.state(), two = w.state();
+  const Model& md = w.model();
+  int lanes = 0, alone = 0;
+  auto same = [](const auto& a, const auto& b) { return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof a[0]) == 0; };
+  for (int step = 0; step < 200; ++step) {
+    for (size_t c = 0; c < one.n_clumps(); ++c) first_half_clump(md, one, c);
+    for (size_t c = 0; c + 1 < two.n_clumps(); c += 2) (first_half_clump_pair(md, two, c) ? lanes : alone)++;
+    first_half_clump(md, two, two.n_clumps() - 1);  // an odd count: the last alone
+    ASSERT_TRUE(same(one.quat, two.quat)) << "step " << step;
+    ASSERT_TRUE(same(one.omega, two.omega)) << "step " << step;
+    ASSERT_TRUE(same(one.pos, two.pos) && same(one.vel, two.vel) && same(one.angmom, two.angmom)) << "step " << step;
+    for (State* s : {&one, &two}) {  // a torque, so that the momentum changes between steps
+      s->angmom[0] += Vec3{1e-20, -2e-20, 3e-20};
+      s->angmom[6] += Vec3{-3e-20, 1e-20, 1e-20};
+    }
+  }
+  std::printf("pairs: %d in lanes, %d one at a time\n", lanes, alone);
+  EXPECT_EQ(lanes, 3 * 200);  // (0,1), (2,3), (10,11): general pairs in range
+  EXPECT_EQ(alone, 3 * 200);  // (4,5): clump 5 out of range; (6,7), (8,9): a sphere, an isotropic clump
 }
