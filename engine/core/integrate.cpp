@@ -82,6 +82,21 @@ inline void rotate_about(const T& h, const Vec3& inv_I_lo, const Vec3& inv_I_hi,
   }
 }
 
+// omega_of for a general clump (or two in lanes): the world momentum (wx, wy, wz) into the body
+// frame, scaled by the inverse principal inertias, back into the world; it becomes omega.
+template <class T>
+inline void omega_from(const Vec3& inv_I_lo, const Vec3& inv_I_hi, const T& qw, const T& qx, const T& qy, const T& qz,
+                       T& wx, T& wy, T& wz) {
+  const T mx = -qx, my = -qy, mz = -qz;
+  rotate_parts(qw, mx, my, mz, wx, wy, wz);
+  if constexpr (std::is_same_v<T, double>) {
+    wx = wx * inv_I_lo.x, wy = wy * inv_I_lo.y, wz = wz * inv_I_lo.z;
+  } else {
+    wx = wx * T{inv_I_lo.x, inv_I_hi.x}, wy = wy * T{inv_I_lo.y, inv_I_hi.y}, wz = wz * T{inv_I_lo.z, inv_I_hi.z};
+  }
+  rotate_parts(qw, qx, qy, qz, wx, wy, wz);
+}
+
 // From the orientation and world momentum (wx, wy, wz) to the new orientation after dt (the
 // splitting x(h) y(h) z(dt) y(h) x(h), h = dt / 2), renormalised, and omega there; the world
 // momentum is replaced by omega. inv_I_lo/hi: the inverse principal inertias of the clump(s).
@@ -91,7 +106,7 @@ inline void rotate_clump(double h, double dt, const Vec3& inv_I_lo, const Vec3& 
   Rot<T> r{qw, qx, qy, qz, wx, wy, wz};
   const T nx = -qx, ny = -qy, nz = -qz;  // rotate_inv: the conjugate
   rotate_parts(qw, nx, ny, nz, r.lx, r.ly, r.lz);
-  const T th = T{} + h, tdt = T{} + dt;
+  const T th = T{} + h, tdt = T{} + dt;  // (h, dt > 0: the sum with 0 is exact)
   rotate_about<0>(th, inv_I_lo, inv_I_hi, r, ok);
   rotate_about<1>(th, inv_I_lo, inv_I_hi, r, ok);
   rotate_about<2>(tdt, inv_I_lo, inv_I_hi, r, ok);
@@ -112,17 +127,7 @@ inline void rotate_clump(double h, double dt, const Vec3& inv_I_lo, const Vec3& 
     ok = ok && in[0] && in[1];
     qw = r.qw * f, qx = r.qx * f, qy = r.qy * f, qz = r.qz * f;
   }
-  // omega for the new orientation (omega_of): body momentum of the world one, scaled, back
-  T bx = wx, by = wy, bz = wz;
-  const T mx = -qx, my = -qy, mz = -qz;
-  rotate_parts(qw, mx, my, mz, bx, by, bz);
-  if constexpr (std::is_same_v<T, double>) {
-    bx = bx * inv_I_lo.x, by = by * inv_I_lo.y, bz = bz * inv_I_lo.z;
-  } else {
-    bx = bx * T{inv_I_lo.x, inv_I_hi.x}, by = by * T{inv_I_lo.y, inv_I_hi.y}, bz = bz * T{inv_I_lo.z, inv_I_hi.z};
-  }
-  rotate_parts(qw, qx, qy, qz, bx, by, bz);
-  wx = bx, wy = by, wz = bz;
+  omega_from(inv_I_lo, inv_I_hi, qw, qx, qy, qz, wx, wy, wz);  // for the new orientation
 }
 
 // A clump whose rotation is the general one (not a sphere, not isotropic).
@@ -220,6 +225,28 @@ void second_half_clump(const Model& m, State& s, size_t c, const ClumpLoad& L) {
   s.omega[c] = omega_of(s.quat[c], s.angmom[c], t);
 }
 
+void second_half_clump_pair(const Model& m, State& s, size_t c, const ClumpLoad& L0, const ClumpLoad& L1) {
+  const ClumpType& t0 = m.types[static_cast<size_t>(s.clump_type[c])];
+  const ClumpType& t1 = m.types[static_cast<size_t>(s.clump_type[c + 1])];
+  if (!general_rotation(t0) || !general_rotation(t1)) {
+    second_half_clump(m, s, c, L0);
+    second_half_clump(m, s, c + 1, L1);
+    return;
+  }
+  const double h = 0.5 * m.stepping.dt;
+  s.vel[c] += (h * t0.inv_mass) * L0.force;
+  s.angmom[c] += h * L0.torque;
+  s.vel[c + 1] += (h * t1.inv_mass) * L1.force;
+  s.angmom[c + 1] += h * L1.torque;
+  const Quat &a = s.quat[c], &b = s.quat[c + 1];
+  const Vec3 &la = s.angmom[c], &lb = s.angmom[c + 1];
+  Lanes wx{la.x, lb.x}, wy{la.y, lb.y}, wz{la.z, lb.z};
+  omega_from(t0.inv_inertia, t1.inv_inertia, Lanes{a.w, b.w}, Lanes{a.x, b.x}, Lanes{a.y, b.y}, Lanes{a.z, b.z}, wx, wy,
+             wz);
+  s.omega[c] = {wx[0], wy[0], wz[0]};
+  s.omega[c + 1] = {wx[1], wy[1], wz[1]};
+}
+
 void spheres_clump(const Model& m, State& s, size_t c) {
   const ClumpType& type = m.types[static_cast<size_t>(s.clump_type[c])];
   const ClumpTemplate& t = type.shape;
@@ -229,8 +256,23 @@ void spheres_clump(const Model& m, State& s, size_t c) {
     s.sphere_pos[first] = s.pos[c] + Vec3{};  // (+ 0: -0 becomes +0, as in the sum below)
     return;
   }
-  for (size_t k = 0; k < t.centres.size(); ++k) {
-    const Vec3 off = rotate(s.quat[c], t.centres[k]);
+  // two spheres at a time in the lanes (rotate_parts: the operations of rotate, so its bits)
+  const Quat& q = s.quat[c];
+  const Lanes qw{q.w, q.w}, qx{q.x, q.x}, qy{q.y, q.y}, qz{q.z, q.z};
+  const size_t n = t.centres.size();
+  size_t k = 0;
+  for (; k + 1 < n; k += 2) {
+    const Vec3 &a = t.centres[k], &b = t.centres[k + 1];
+    Lanes vx{a.x, b.x}, vy{a.y, b.y}, vz{a.z, b.z};
+    rotate_parts(qw, qx, qy, qz, vx, vy, vz);
+    for (size_t l = 0; l < 2; ++l) {
+      const Vec3 off{vx[l], vy[l], vz[l]};
+      s.sphere_offset[first + k + l] = off;
+      s.sphere_pos[first + k + l] = s.pos[c] + off;
+    }
+  }
+  if (k < n) {
+    const Vec3 off = rotate(q, t.centres[k]);
     s.sphere_offset[first + k] = off;
     s.sphere_pos[first + k] = s.pos[c] + off;
   }

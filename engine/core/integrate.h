@@ -35,5 +35,8 @@ bool first_half_clump_pair(const Model& model, State& state, size_t c);
 void spheres_clump(const Model& model, State& state, size_t c);
 // with the load the force stage just summed (reduce_clump); time is not advanced
 void second_half_clump(const Model& model, State& state, size_t c, const ClumpLoad& load);
+// second_half_clump of clumps c and c + 1 with their loads, omega in the lanes as above
+void second_half_clump_pair(const Model& model, State& state, size_t c, const ClumpLoad& load_c,
+                            const ClumpLoad& load_c1);
 
 }  // namespace spreadlab

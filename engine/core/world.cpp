@@ -128,11 +128,19 @@ void World::step() {
   {
     compute_contacts(m, s);  // the team shares it
 #pragma omp for schedule(static) reduction(max : bad)
-    for (size_t c = 0; c < nc; ++c) {
-      second_half_clump(m, s, c, reduce_clump(m, s, c));
-      const double v2 = norm2(s.vel[c]);
-      if (!(v2 <= vmax2) || !std::isfinite(s.pos[c].x + s.pos[c].y + s.pos[c].z))
-        bad = std::max(bad, static_cast<long>(c));
+    for (size_t p = 0; p < (nc + 1) / 2; ++p) {  // two at a time, as above
+      const size_t c0 = 2 * p, c1 = std::min(c0 + 2, nc);
+      if (c1 - c0 == 2) {
+        const ClumpLoad l0 = reduce_clump(m, s, c0), l1 = reduce_clump(m, s, c0 + 1);
+        second_half_clump_pair(m, s, c0, l0, l1);
+      } else {
+        second_half_clump(m, s, c0, reduce_clump(m, s, c0));
+      }
+      for (size_t c = c0; c < c1; ++c) {
+        const double v2 = norm2(s.vel[c]);
+        if (!(v2 <= vmax2) || !std::isfinite(s.pos[c].x + s.pos[c].y + s.pos[c].z))
+          bad = std::max(bad, static_cast<long>(c));
+      }
     }
   }
   s.time += m.stepping.dt;

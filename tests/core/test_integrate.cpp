@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "engine/contact/registry.h"
+#include "engine/core/forces.h"
 #include "engine/core/integrate.h"
 #include "engine/core/world.h"
 
@@ -170,8 +171,9 @@ TEST(Integrate, DivisionFreeRotationAndRenormalisationEqualThePlainForms) {
   EXPECT_LT(worst_norm, 4e-16);
 }
 
-// first_half_clump_pair (two general rotations in the lanes of a vector register) gives the
-// bits of first_half_clump one clump at a time: an asymmetric clump, a dimer, a lone sphere and
+// first_half_clump_pair and second_half_clump_pair (two general rotations in the lanes of a
+// vector register) give the bits of first/second_half_clump one clump at a time, and
+// spheres_clump's offsets (two spheres in the lanes) those of rotate(): an asymmetric clump, a dimer, a lone sphere and
 // an isotropic clump in every pairing, spun from slowly to beyond the sine series' range
 // (|w| dt / 4 > 2e-2: the pair then goes one at a time), under gravity and a torque, 200
 // steps. Fails if an operation of the lane form differs from the scalar one in order or kind.
@@ -208,9 +210,23 @@ TEST(Integrate, TwoClumpsInVectorLanesGetTheBitsOfOneAtATime) {
     ASSERT_TRUE(same(one.quat, two.quat)) << "step " << step;
     ASSERT_TRUE(same(one.omega, two.omega)) << "step " << step;
     ASSERT_TRUE(same(one.pos, two.pos) && same(one.vel, two.vel) && same(one.angmom, two.angmom)) << "step " << step;
-    for (State* s : {&one, &two}) {  // a torque, so that the momentum changes between steps
-      s->angmom[0] += Vec3{1e-20, -2e-20, 3e-20};
-      s->angmom[6] += Vec3{-3e-20, 1e-20, 1e-20};
+    // the second half-kick with a load per clump (a torque, so that the momentum changes)
+    auto load = [&](size_t c) {
+      const double k = static_cast<double>(c + 1);
+      return ClumpLoad{Vec3{1e-12 * k, -2e-12, 3e-13}, Vec3{1e-20 * k, -2e-20, 3e-20 / k}};
+    };
+    for (size_t c = 0; c < one.n_clumps(); ++c) second_half_clump(md, one, c, load(c));
+    for (size_t c = 0; c + 1 < two.n_clumps(); c += 2) second_half_clump_pair(md, two, c, load(c), load(c + 1));
+    second_half_clump(md, two, two.n_clumps() - 1, load(two.n_clumps() - 1));
+    ASSERT_TRUE(same(one.omega, two.omega) && same(one.vel, two.vel) && same(one.angmom, two.angmom)) << "step " << step;
+    // the sphere offsets, two spheres at a time in the lanes: rotate()'s bits
+    for (size_t c = 0; c < two.n_clumps(); ++c) {
+      spheres_clump(md, two, c);
+      const ClumpTemplate& t = md.types[static_cast<size_t>(two.clump_type[c])].shape;
+      for (size_t k = 0; k < t.centres.size(); ++k) {
+        const Vec3 off = rotate(two.quat[c], t.centres[k]), got = two.sphere_offset[two.clump_first_sphere[c] + k];
+        ASSERT_EQ(std::memcmp(&off, &got, sizeof off), 0) << "clump " << c << " sphere " << k;
+      }
     }
   }
   std::printf("pairs: %d in lanes, %d one at a time\n", lanes, alone);
