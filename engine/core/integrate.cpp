@@ -30,28 +30,33 @@ struct Rot {
   T lx, ly, lz;      // body-frame angular momentum
 };
 
-using Lanes = double __attribute__((vector_size(16)));
+using Lanes = double __attribute__((vector_size(16)));   // two clumps (SSE2, every x86-64)
+using Lanes4 = double __attribute__((vector_size(32)));  // four (AVX2, where the CPU has it)
+
+// Every lane of x within (-lim, lim) (the scalar forms' range tests).
+template <class V>
+inline bool all_within(const V& x, double lim) {
+  const auto in = (x < lim) & (x > -lim);
+  for (size_t k = 0; k < sizeof(V) / sizeof(double); ++k)
+    if (!in[k]) return false;
+  return true;
+}
 
 // sine and cosine of the half angle x: the series, or (double only) libm outside its range
 inline void half_sin_cos(double x, double& s, double& c, bool&) { sin_cos(x, s, c); }
-inline void half_sin_cos(const Lanes& x, Lanes& s, Lanes& c, bool& ok) {
-  const auto in = (x < 2e-2) & (x > -2e-2);
-  ok = ok && in[0] && in[1];
-  Lanes sinc;
+template <class V>
+inline void half_sin_cos(const V& x, V& s, V& c, bool& ok) {
+  ok = ok && all_within(x, 2e-2);
+  V sinc;
   sinc_cos_series(x * x, sinc, c);
   s = x * sinc;
 }
 
 // Exact free rotation about body axis `axis` for time h, given body-frame momentum (r.l*).
+// (ix, iy, iz): the inverse principal inertias, per lane.
 template <int axis, class T>
-inline void rotate_about(const T& h, const Vec3& inv_I_lo, const Vec3& inv_I_hi, Rot<T>& r, bool& ok) {
-  T w;
-  if constexpr (std::is_same_v<T, double>) {
-    w = axis == 0 ? r.lx * inv_I_lo.x : axis == 1 ? r.ly * inv_I_lo.y : r.lz * inv_I_lo.z;
-  } else {
-    const T ix{inv_I_lo.x, inv_I_hi.x}, iy{inv_I_lo.y, inv_I_hi.y}, iz{inv_I_lo.z, inv_I_hi.z};
-    w = axis == 0 ? r.lx * ix : axis == 1 ? r.ly * iy : r.lz * iz;
-  }
+inline void rotate_about(const T& h, const T& ix, const T& iy, const T& iz, Rot<T>& r, bool& ok) {
+  const T w = axis == 0 ? r.lx * ix : axis == 1 ? r.ly * iy : r.lz * iz;
   const T ang = w * h;
   // the half angle's sine and cosine make the quaternion below; the momentum turns by the
   // full angle, from them by the double-angle formulas (one series or libm call, not two)
@@ -85,36 +90,32 @@ inline void rotate_about(const T& h, const Vec3& inv_I_lo, const Vec3& inv_I_hi,
 // omega_of for a general clump (or two in lanes): the world momentum (wx, wy, wz) into the body
 // frame, scaled by the inverse principal inertias, back into the world; it becomes omega.
 template <class T>
-inline void omega_from(const Vec3& inv_I_lo, const Vec3& inv_I_hi, const T& qw, const T& qx, const T& qy, const T& qz,
-                       T& wx, T& wy, T& wz) {
+inline void omega_from(const T& ix, const T& iy, const T& iz, const T& qw, const T& qx, const T& qy, const T& qz, T& wx,
+                       T& wy, T& wz) {
   const T mx = -qx, my = -qy, mz = -qz;
   rotate_parts(qw, mx, my, mz, wx, wy, wz);
-  if constexpr (std::is_same_v<T, double>) {
-    wx = wx * inv_I_lo.x, wy = wy * inv_I_lo.y, wz = wz * inv_I_lo.z;
-  } else {
-    wx = wx * T{inv_I_lo.x, inv_I_hi.x}, wy = wy * T{inv_I_lo.y, inv_I_hi.y}, wz = wz * T{inv_I_lo.z, inv_I_hi.z};
-  }
+  wx = wx * ix, wy = wy * iy, wz = wz * iz;
   rotate_parts(qw, qx, qy, qz, wx, wy, wz);
 }
 
 // From the orientation and world momentum (wx, wy, wz) to the new orientation after dt (the
 // splitting x(h) y(h) z(dt) y(h) x(h), h = dt / 2), renormalised, and omega there; the world
-// momentum is replaced by omega. inv_I_lo/hi: the inverse principal inertias of the clump(s).
+// momentum is replaced by omega. (ix, iy, iz): the inverse principal inertias, per lane.
 template <class T>
-inline void rotate_clump(double h, double dt, const Vec3& inv_I_lo, const Vec3& inv_I_hi, T& qw, T& qx, T& qy,
-                         T& qz, T& wx, T& wy, T& wz, bool& ok) {
+inline void rotate_clump(double h, double dt, const T& ix, const T& iy, const T& iz, T& qw, T& qx, T& qy, T& qz,
+                         T& wx, T& wy, T& wz, bool& ok) {
   Rot<T> r{qw, qx, qy, qz, wx, wy, wz};
   const T nx = -qx, ny = -qy, nz = -qz;  // rotate_inv: the conjugate
   rotate_parts(qw, nx, ny, nz, r.lx, r.ly, r.lz);
   const T th = T{} + h, tdt = T{} + dt;  // (h, dt > 0: the sum with 0 is exact)
-  rotate_about<0>(th, inv_I_lo, inv_I_hi, r, ok);
-  rotate_about<1>(th, inv_I_lo, inv_I_hi, r, ok);
-  rotate_about<2>(tdt, inv_I_lo, inv_I_hi, r, ok);
-  rotate_about<1>(th, inv_I_lo, inv_I_hi, r, ok);
-  rotate_about<0>(th, inv_I_lo, inv_I_hi, r, ok);
+  rotate_about<0>(th, ix, iy, iz, r, ok);
+  rotate_about<1>(th, ix, iy, iz, r, ok);
+  rotate_about<2>(tdt, ix, iy, iz, r, ok);
+  rotate_about<1>(th, ix, iy, iz, r, ok);
+  rotate_about<0>(th, ix, iy, iz, r, ok);
   // renormalised: one Newton step from 1 (vec3.h renormalized; double outside its range)
-  T e;
-  const T f = renormalizing_factor(r.qw, r.qx, r.qy, r.qz, e);
+  T f, e;
+  renormalizing_factor(r.qw, r.qx, r.qy, r.qz, f, e);
   if constexpr (std::is_same_v<T, double>) {
     if (e > -1e-8 && e < 1e-8) {
       qw = r.qw * f, qx = r.qx * f, qy = r.qy * f, qz = r.qz * f;
@@ -123,11 +124,10 @@ inline void rotate_clump(double h, double dt, const Vec3& inv_I_lo, const Vec3& 
       qw = q.w, qx = q.x, qy = q.y, qz = q.z;
     }
   } else {
-    const auto in = (e > -1e-8) & (e < 1e-8);
-    ok = ok && in[0] && in[1];
+    ok = ok && all_within(e, 1e-8);
     qw = r.qw * f, qx = r.qx * f, qy = r.qy * f, qz = r.qz * f;
   }
-  omega_from(inv_I_lo, inv_I_hi, qw, qx, qy, qz, wx, wy, wz);  // for the new orientation
+  omega_from(ix, iy, iz, qw, qx, qy, qz, wx, wy, wz);  // for the new orientation
 }
 
 // A clump whose rotation is the general one (not a sphere, not isotropic).
@@ -155,7 +155,8 @@ inline void rotate_one(const Model& m, State& s, size_t c, const ClumpType& t) {
   const Vec3& L = s.angmom[c];
   Vec3 w = L;
   bool ok = true;
-  rotate_clump(0.5 * dt, dt, t.inv_inertia, t.inv_inertia, q.w, q.x, q.y, q.z, w.x, w.y, w.z, ok);
+  const Vec3& i = t.inv_inertia;
+  rotate_clump(0.5 * dt, dt, i.x, i.y, i.z, q.w, q.x, q.y, q.z, w.x, w.y, w.z, ok);
   s.omega[c] = w;
 }
 
@@ -204,7 +205,8 @@ bool first_half_clump_pair(const Model& m, State& s, size_t c) {
   Lanes wx{la.x, lb.x}, wy{la.y, lb.y}, wz{la.z, lb.z};
   bool ok = true;
   const double dt = m.stepping.dt;
-  rotate_clump(0.5 * dt, dt, t0.inv_inertia, t1.inv_inertia, qw, qx, qy, qz, wx, wy, wz, ok);
+  const Vec3 &i0 = t0.inv_inertia, &i1 = t1.inv_inertia;
+  rotate_clump(0.5 * dt, dt, Lanes{i0.x, i1.x}, Lanes{i0.y, i1.y}, Lanes{i0.z, i1.z}, qw, qx, qy, qz, wx, wy, wz, ok);
   if (!ok) {  // a lane out of the series' or the renormalisation's range: one at a time
     rotate_one(m, s, c, t0);
     rotate_one(m, s, c + 1, t1);
@@ -215,6 +217,50 @@ bool first_half_clump_pair(const Model& m, State& s, size_t c) {
   s.omega[c] = {wx[0], wy[0], wz[0]};
   s.omega[c + 1] = {wx[1], wy[1], wz[1]};
   return true;
+}
+
+// Four clumps in AVX2 lanes; compiled for AVX2 alone (flatten: the templates above are inlined
+// into it and so compiled for AVX2 too), called only where the CPU has it.
+__attribute__((target("avx2"), flatten)) static bool first_half_clump_quad_avx2(const Model& m, State& s, size_t c) {
+  const ClumpType* t[4];
+  for (size_t k = 0; k < 4; ++k) t[k] = &m.types[static_cast<size_t>(s.clump_type[c + k])];
+  if (!general_rotation(*t[0]) || !general_rotation(*t[1]) || !general_rotation(*t[2]) || !general_rotation(*t[3])) {
+    const bool a = first_half_clump_pair(m, s, c), b = first_half_clump_pair(m, s, c + 2);
+    (void)a, (void)b;
+    return false;
+  }
+  for (size_t k = 0; k < 4; ++k) kick_drift(m, s, c + k, *t[k]);
+  Lanes4 qw, qx, qy, qz, wx, wy, wz, ix, iy, iz;
+  for (size_t k = 0; k < 4; ++k) {
+    const Quat& q = s.quat[c + k];
+    const Vec3 &l = s.angmom[c + k], &i = t[k]->inv_inertia;
+    qw[k] = q.w, qx[k] = q.x, qy[k] = q.y, qz[k] = q.z;
+    wx[k] = l.x, wy[k] = l.y, wz[k] = l.z;
+    ix[k] = i.x, iy[k] = i.y, iz[k] = i.z;
+  }
+  bool ok = true;
+  const double dt = m.stepping.dt;
+  rotate_clump(0.5 * dt, dt, ix, iy, iz, qw, qx, qy, qz, wx, wy, wz, ok);
+  if (!ok) {
+    for (size_t k = 0; k < 4; ++k) rotate_one(m, s, c + k, *t[k]);
+    return false;
+  }
+  for (size_t k = 0; k < 4; ++k) {
+    s.quat[c + k] = {qw[k], qx[k], qy[k], qz[k]};
+    s.omega[c + k] = {wx[k], wy[k], wz[k]};
+  }
+  return true;
+}
+
+bool cpu_has_avx2() {
+  static const bool yes = __builtin_cpu_supports("avx2");
+  return yes;
+}
+
+bool first_half_clump_quad(const Model& m, State& s, size_t c) {
+  if (cpu_has_avx2()) return first_half_clump_quad_avx2(m, s, c);
+  const bool a = first_half_clump_pair(m, s, c), b = first_half_clump_pair(m, s, c + 2);
+  return a && b;
 }
 
 void second_half_clump(const Model& m, State& s, size_t c, const ClumpLoad& L) {
@@ -241,8 +287,9 @@ void second_half_clump_pair(const Model& m, State& s, size_t c, const ClumpLoad&
   const Quat &a = s.quat[c], &b = s.quat[c + 1];
   const Vec3 &la = s.angmom[c], &lb = s.angmom[c + 1];
   Lanes wx{la.x, lb.x}, wy{la.y, lb.y}, wz{la.z, lb.z};
-  omega_from(t0.inv_inertia, t1.inv_inertia, Lanes{a.w, b.w}, Lanes{a.x, b.x}, Lanes{a.y, b.y}, Lanes{a.z, b.z}, wx, wy,
-             wz);
+  const Vec3 &i0 = t0.inv_inertia, &i1 = t1.inv_inertia;
+  omega_from(Lanes{i0.x, i1.x}, Lanes{i0.y, i1.y}, Lanes{i0.z, i1.z}, Lanes{a.w, b.w}, Lanes{a.x, b.x}, Lanes{a.y, b.y},
+             Lanes{a.z, b.z}, wx, wy, wz);
   s.omega[c] = {wx[0], wy[0], wz[0]};
   s.omega[c + 1] = {wx[1], wy[1], wz[1]};
 }

@@ -32,6 +32,11 @@ void first_half_clump(const Model& model, State& state, size_t c);
 // bits as one at a time (tests/core/test_integrate.cpp). Returns whether the lanes were used
 // (false: a clump isotropic, or a lane outside the series' range, so one at a time).
 bool first_half_clump_pair(const Model& model, State& state, size_t c);
+// The same for clumps c .. c + 3 in the four lanes of an AVX2 vector where the CPU has AVX2
+// (checked once at run time), else as two pairs; the same bits either way. Returns whether the
+// four lanes were used.
+bool first_half_clump_quad(const Model& model, State& state, size_t c);
+bool cpu_has_avx2();
 void spheres_clump(const Model& model, State& state, size_t c);
 // with the load the force stage just summed (reduce_clump); time is not advanced
 void second_half_clump(const Model& model, State& state, size_t c, const ClumpLoad& load);

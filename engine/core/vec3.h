@@ -102,13 +102,13 @@ inline Quat rotation_by(const Vec3& w, double dt) {
 // The Newton step's factor and the error e = |q|^2 - 1 it is valid for (|e| < 1e-8), for any T
 // as sinc_cos_series.
 template <class T>
-constexpr T renormalizing_factor(const T& w, const T& x, const T& y, const T& z, T& e) {
+constexpr void renormalizing_factor(const T& w, const T& x, const T& y, const T& z, T& factor, T& e) {
   e = w * w + x * x + y * y + z * z - 1.0;
-  return 1.0 - 0.5 * e;
+  factor = 1.0 - 0.5 * e;
 }
 inline Quat renormalized(const Quat& q) {
-  double e;
-  const double s = renormalizing_factor(q.w, q.x, q.y, q.z, e);
+  double s, e;
+  renormalizing_factor(q.w, q.x, q.y, q.z, s, e);
   if (e > -1e-8 && e < 1e-8) return {q.w * s, q.x * s, q.y * s, q.z * s};
   return normalized(q);
 }

@@ -230,6 +230,20 @@ TEST(Integrate, TwoClumpsInVectorLanesGetTheBitsOfOneAtATime) {
     }
   }
   std::printf("pairs: %d in lanes, %d one at a time\n", lanes, alone);
+  // four at a time (AVX2 lanes where the CPU has them, else two pairs): quads (0-3) general and
+  // in range, (4-7) with clump 5 out of range and a sphere, (8-11) with an isotropic clump
+  State four = w.state();
+  one = w.state();
+  int quads = 0;
+  for (int step = 0; step < 200; ++step) {
+    for (size_t c = 0; c < one.n_clumps(); ++c) first_half_clump(md, one, c);
+    for (size_t c = 0; c + 3 < four.n_clumps(); c += 4) quads += first_half_clump_quad(md, four, c);
+    first_half_clump(md, four, four.n_clumps() - 1);
+    ASSERT_TRUE(same(one.quat, four.quat) && same(one.omega, four.omega)) << "step " << step;
+    ASSERT_TRUE(same(one.pos, four.pos) && same(one.vel, four.vel) && same(one.angmom, four.angmom)) << "step " << step;
+  }
+  std::printf("quads: %d in lanes (AVX2 %s)\n", quads, cpu_has_avx2() ? "yes" : "no: as pairs");
+  EXPECT_EQ(quads, 200);
   EXPECT_EQ(lanes, 3 * 200);  // (0,1), (2,3), (10,11): general pairs in range
   EXPECT_EQ(alone, 3 * 200);  // (4,5): clump 5 out of range; (6,7), (8,9): a sphere, an isotropic clump
 }
