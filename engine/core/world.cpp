@@ -133,7 +133,7 @@ void World::step() {
   {
     compute_contacts(m, s);  // the team shares it
 #pragma omp for schedule(static) reduction(max : bad)
-    for (size_t p = 0; p < (nc + 1) / 2; ++p) {  // two at a time, as above
+    for (size_t p = 0; p < (nc + 1) / 2; ++p) {  // two at a time (second_half_clump_pair)
       const size_t c0 = 2 * p, c1 = std::min(c0 + 2, nc);
       if (c1 - c0 == 2) {
         const ClumpLoad l0 = reduce_clump(m, s, c0), l1 = reduce_clump(m, s, c0 + 1);
