@@ -1,5 +1,6 @@
 #include "engine/core/integrate.h"
 
+#include <algorithm>
 #include <cmath>
 #include <type_traits>
 
@@ -10,12 +11,6 @@
 namespace spreadlab {
 
 namespace {
-
-inline Vec3 omega_of(const Quat& q, const Vec3& L, const ClumpType& t) {
-  if (t.isotropic) return t.inv_inertia.x * L;  // no rotation needed
-  const Vec3 lb = rotate_inv(q, L);
-  return rotate(q, Vec3{lb.x * t.inv_inertia.x, lb.y * t.inv_inertia.y, lb.z * t.inv_inertia.z});
-}
 
 // The rotation of a multi-sphere clump written once for any number type T: double (one clump),
 // or a vector of two doubles whose lanes are two clumps (first_half_clump_pair). The operations
@@ -98,6 +93,14 @@ inline void omega_from(const T& ix, const T& iy, const T& iz, const T& qw, const
   rotate_parts(qw, qx, qy, qz, wx, wy, wz);
 }
 
+inline Vec3 omega_of(const Quat& q, const Vec3& L, const ClumpType& t) {
+  if (t.isotropic) return t.inv_inertia.x * L;  // no rotation needed
+  const Vec3& i = t.inv_inertia;
+  Vec3 w = L;
+  omega_from(i.x, i.y, i.z, q.w, q.x, q.y, q.z, w.x, w.y, w.z);
+  return w;
+}
+
 // From the orientation and world momentum (wx, wy, wz) to the new orientation after dt (the
 // splitting x(h) y(h) z(dt) y(h) x(h), h = dt / 2), renormalised, and omega there; the world
 // momentum is replaced by omega. (ix, iy, iz): the inverse principal inertias, per lane.
@@ -113,17 +116,13 @@ inline void rotate_clump(double h, double dt, const T& ix, const T& iy, const T&
   rotate_about<2>(tdt, ix, iy, iz, r, ok);
   rotate_about<1>(th, ix, iy, iz, r, ok);
   rotate_about<0>(th, ix, iy, iz, r, ok);
-  // renormalised: one Newton step from 1 (vec3.h renormalized; double outside its range)
-  T f, e;
-  renormalizing_factor(r.qw, r.qx, r.qy, r.qz, f, e);
+  // renormalised: one Newton step from 1 (vec3.h renormalized; the lanes without its fallback)
   if constexpr (std::is_same_v<T, double>) {
-    if (e > -1e-8 && e < 1e-8) {
-      qw = r.qw * f, qx = r.qx * f, qy = r.qy * f, qz = r.qz * f;
-    } else {
-      const Quat q = normalized(Quat{r.qw, r.qx, r.qy, r.qz});
-      qw = q.w, qx = q.x, qy = q.y, qz = q.z;
-    }
+    const Quat q = renormalized(Quat{r.qw, r.qx, r.qy, r.qz});
+    qw = q.w, qx = q.x, qy = q.y, qz = q.z;
   } else {
+    T f, e;
+    renormalizing_factor(r.qw, r.qx, r.qy, r.qz, f, e);
     ok = ok && all_within(e, 1e-8);
     qw = r.qw * f, qx = r.qx * f, qy = r.qy * f, qz = r.qz * f;
   }
@@ -225,8 +224,8 @@ __attribute__((target("avx2"), flatten)) static bool first_half_clump_quad_avx2(
   const ClumpType* t[4];
   for (size_t k = 0; k < 4; ++k) t[k] = &m.types[static_cast<size_t>(s.clump_type[c + k])];
   if (!general_rotation(*t[0]) || !general_rotation(*t[1]) || !general_rotation(*t[2]) || !general_rotation(*t[3])) {
-    const bool a = first_half_clump_pair(m, s, c), b = first_half_clump_pair(m, s, c + 2);
-    (void)a, (void)b;
+    first_half_clump_pair(m, s, c);
+    first_half_clump_pair(m, s, c + 2);
     return false;
   }
   for (size_t k = 0; k < 4; ++k) kick_drift(m, s, c + k, *t[k]);
@@ -263,11 +262,16 @@ bool first_half_clump_quad(const Model& m, State& s, size_t c) {
   return a && b;
 }
 
-void second_half_clump(const Model& m, State& s, size_t c, const ClumpLoad& L) {
+// The second half-kick of clump c's momenta.
+inline void kick(const Model& m, State& s, size_t c, const ClumpType& t, const ClumpLoad& L) {
   const double h = 0.5 * m.stepping.dt;
-  const ClumpType& t = m.types[static_cast<size_t>(s.clump_type[c])];
   s.vel[c] += (h * t.inv_mass) * L.force;
   s.angmom[c] += h * L.torque;
+}
+
+void second_half_clump(const Model& m, State& s, size_t c, const ClumpLoad& L) {
+  const ClumpType& t = m.types[static_cast<size_t>(s.clump_type[c])];
+  kick(m, s, c, t, L);
   s.omega[c] = omega_of(s.quat[c], s.angmom[c], t);
 }
 
@@ -279,11 +283,8 @@ void second_half_clump_pair(const Model& m, State& s, size_t c, const ClumpLoad&
     second_half_clump(m, s, c + 1, L1);
     return;
   }
-  const double h = 0.5 * m.stepping.dt;
-  s.vel[c] += (h * t0.inv_mass) * L0.force;
-  s.angmom[c] += h * L0.torque;
-  s.vel[c + 1] += (h * t1.inv_mass) * L1.force;
-  s.angmom[c + 1] += h * L1.torque;
+  kick(m, s, c, t0, L0);
+  kick(m, s, c + 1, t1, L1);
   const Quat &a = s.quat[c], &b = s.quat[c + 1];
   const Vec3 &la = s.angmom[c], &lb = s.angmom[c + 1];
   Lanes wx{la.x, lb.x}, wy{la.y, lb.y}, wz{la.z, lb.z};
@@ -325,14 +326,20 @@ void spheres_clump(const Model& m, State& s, size_t c) {
   }
 }
 
+void first_half_clumps(const Model& m, State& s, size_t c0, size_t c1) {
+  if (c1 - c0 == 4) {
+    first_half_clump_quad(m, s, c0);
+    return;
+  }
+  size_t c = c0;
+  for (; c + 1 < c1; c += 2) first_half_clump_pair(m, s, c);
+  if (c < c1) first_half_clump(m, s, c);
+}
+
 void integrate_first_half(const Model& m, State& s) {
   const size_t nc = s.n_clumps();
 #pragma omp parallel for schedule(static)
-  for (size_t p = 0; p < (nc + 1) / 2; ++p) {
-    const size_t c = 2 * p;
-    if (c + 1 < nc) first_half_clump_pair(m, s, c);
-    else first_half_clump(m, s, c);
-  }
+  for (size_t p = 0; p < (nc + 3) / 4; ++p) first_half_clumps(m, s, 4 * p, std::min(4 * p + 4, nc));
 }
 
 void integrate_second_half(const Model& m, State& s) {

@@ -34,8 +34,10 @@ void first_half_clump(const Model& model, State& state, size_t c);
 bool first_half_clump_pair(const Model& model, State& state, size_t c);
 // The same for clumps c .. c + 3 in the four lanes of an AVX2 vector where the CPU has AVX2
 // (checked once at run time), else as two pairs; the same bits either way. Returns whether the
-// four lanes were used.
+// four lanes were used (without AVX2: whether both pairs' lanes were).
 bool first_half_clump_quad(const Model& model, State& state, size_t c);
+// first_half_clump of clumps c0 .. c1 - 1 (at most 4): four, else pairs, else one at a time.
+void first_half_clumps(const Model& model, State& state, size_t c0, size_t c1);
 bool cpu_has_avx2();
 void spheres_clump(const Model& model, State& state, size_t c);
 // with the load the force stage just summed (reduce_clump); time is not advanced

@@ -96,16 +96,16 @@ inline Quat rotation_by(const Vec3& w, double dt) {
   return axis_angle((1.0 / wn) * w, wn * dt);
 }
 
-// q / |q| for a quaternion that is unit to rounding (after a product of unit quaternions): one
-// Newton step of 1/sqrt from 1, whose error (3/8 e^2 for |q|^2 = 1 + e) is below rounding for
-// |e| < 1e-8; otherwise the plain form.
-// The Newton step's factor and the error e = |q|^2 - 1 it is valid for (|e| < 1e-8), for any T
-// as sinc_cos_series.
+// The factor of one Newton step of 1/sqrt(|q|^2) from 1 and the error e = |q|^2 - 1, for any T
+// as sinc_cos_series (renormalized below).
 template <class T>
 constexpr void renormalizing_factor(const T& w, const T& x, const T& y, const T& z, T& factor, T& e) {
   e = w * w + x * x + y * y + z * z - 1.0;
   factor = 1.0 - 0.5 * e;
 }
+// q / |q| for a quaternion that is unit to rounding (after a product of unit quaternions): one
+// Newton step of 1/sqrt from 1, whose error (3/8 e^2 for |q|^2 = 1 + e) is below rounding for
+// |e| < 1e-8; otherwise the plain form.
 inline Quat renormalized(const Quat& q) {
   double s, e;
   renormalizing_factor(q.w, q.x, q.y, q.z, s, e);
@@ -113,8 +113,7 @@ inline Quat renormalized(const Quat& q) {
   return normalized(q);
 }
 
-// Rotate v by q: world = R(q) * body.
-// Component form for any T (as sinc_cos_series): t = 2 q_vec x v; v' = v + w t + q_vec x t.
+// rotate() in components for any T (as sinc_cos_series): t = 2 q_vec x v; v' = v + w t + q_vec x t.
 template <class T>
 constexpr void rotate_parts(const T& qw, const T& qx, const T& qy, const T& qz, T& vx, T& vy, T& vz) {
   const T tx = 2.0 * (qy * vz - qz * vy), ty = 2.0 * (qz * vx - qx * vz), tz = 2.0 * (qx * vy - qy * vx);
@@ -125,6 +124,7 @@ constexpr void rotate_parts(const T& qw, const T& qx, const T& qy, const T& qz, 
   vy = oy;
   vz = oz;
 }
+// Rotate v by q: world = R(q) * body.
 constexpr Vec3 rotate(const Quat& q, const Vec3& v) {
   Vec3 o = v;
   rotate_parts(q.w, q.x, q.y, q.z, o.x, o.y, o.z);

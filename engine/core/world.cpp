@@ -106,13 +106,7 @@ void World::step() {
 #pragma omp for schedule(static) reduction(max : max2)
     for (size_t p = 0; p < (nc + 3) / 4; ++p) {  // clumps four at a time (first_half_clump_quad)
       const size_t c0 = 4 * p, c1 = std::min(c0 + 4, nc);
-      if (c1 - c0 == 4) {
-        first_half_clump_quad(m, s, c0);
-      } else {
-        size_t c = c0;
-        for (; c + 1 < c1; c += 2) first_half_clump_pair(m, s, c);
-        if (c < c1) first_half_clump(m, s, c);
-      }
+      first_half_clumps(m, s, c0, c1);
       for (size_t c = c0; c < c1; ++c) {
         spheres_clump(m, s, c);
         if (check_moves)
