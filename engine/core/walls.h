@@ -33,14 +33,23 @@ void for_wall_hits(const Model& m, const BladeState& blade, const Vec3& p, doubl
                    F&& f) {
   const double reach = r + range;
   // the rough base: the two cylinders either side of x (no more can touch, as pitch >= 2 Rc)
+  // A sphere higher above the axes than reach + Rc touches no cylinder: the distance d below is
+  // at least |dz| (1 - 2 eps) to rounding, so with the 1e-9 margin every cylinder the shortcut
+  // skips would fail `d >= reach + Rc` too: the same hits, bit for bit, without the floor and
+  // the square roots for most spheres of a heap (they were ~10 % of a spreading run, session 15).
+  // Within reach, a squared distance clearly beyond it skips the root likewise.
   const CylinderBase& b = m.base;
-  if (b.enabled && b.count > 0) {
+  const double dz = p.z - b.z_axis, reach_c = reach + b.radius;
+  if (b.enabled && b.count > 0 && dz < reach_c * (1 + 1e-9)) {
+    const double far2 = reach_c * reach_c * (1 + 1e-9);
     const long k0 = static_cast<long>(std::floor((p.x - b.x_first) / b.pitch));
     for (long k = k0; k <= k0 + 1; ++k) {
       if (k < 0 || k >= b.count) continue;
-      const double dx = p.x - (b.x_first + k * b.pitch), dz = p.z - b.z_axis;
-      const double d = std::sqrt(dx * dx + dz * dz);
-      if (d >= reach + b.radius || d <= 0) continue;
+      const double dx = p.x - (b.x_first + k * b.pitch);
+      const double d2 = dx * dx + dz * dz;
+      if (d2 > far2) continue;
+      const double d = std::sqrt(d2);
+      if (d >= reach_c || d <= 0) continue;
       // sphere on cylinder: principal radii r Rc/(r+Rc) (across) and r (along the axis);
       // Hertz for the elliptical contact with the geometric mean (Johnson 1985, sec. 4.2)
       const double Rs = std::sqrt(r * b.radius / (r + b.radius) * r);

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "engine/contact/registry.h"
+#include "engine/core/walls.h"
 #include "engine/core/world.h"
 
 using namespace spreadlab;
@@ -174,6 +175,49 @@ TEST(Walls, BladeEdgeMovesToTargetAtLiftSpeed) {
   w.run(static_cast<int64_t>(20e-6 / (0.1 * dt)) + 10);
   EXPECT_DOUBLE_EQ(w.state().blade.z_edge, 20e-6);
   EXPECT_EQ(w.state().blade.vz, 0.0);
+}
+
+// for_wall_hits skips the base for a sphere higher above the axes than reach + Rc, and the root
+// of a squared distance clearly beyond it (session 15): the hits must be those of the plain rule
+// (a hit when sqrt(dx^2 + dz^2) < reach + Rc), overlap and normal bit for bit, also for spheres
+// within a few ulps of the boundary, above the axes, beside them and over the gaps.
+TEST(Walls, BaseShortcutsGiveTheHitsOfThePlainDistanceRule) {
+  const double r = 10e-6;
+  const Model m = base_model(r, 0.5);
+  const double range = 1e-7, reach_c = r + range + kRc;
+  BladeState blade;
+  int hits = 0, near_boundary = 0;
+  for (int i = 0; i < 4000; ++i) {
+    // even i: a grid from below the axes to well above reach; odd i: at distance reach + Rc from
+    // an axis (to a few ulps or 1e-10 of it), at angles from beside it to straight above it
+    Vec3 p;
+    if (i % 2 == 0) {
+      p = {3 * kPitch + (i % 97) * (kPitch / 96.0), 0, m.base.z_axis - kRc + (i % 41) * (1.5 * reach_c / 40.0)};
+    } else {
+      const double th = (i % 91) * (std::numbers::pi / 180.0) + (i % 3 == 0 ? 0.0 : 0.5 * std::numbers::pi - 1e-3);
+      double d = reach_c;
+      for (int u = 0; u < (i / 2) % 4; ++u) d = std::nextafter(d, (i / 8) % 2 ? 1.0 : 0.0);
+      if ((i / 2) % 9 == 0) d = reach_c * (1 + 1e-10 * ((i / 18) % 2 ? 1 : -1));
+      const double ax = m.base.x_first + 5 * m.base.pitch;
+      p = {(i % 3 == 0 && (i % 91) == 90) ? ax : ax + d * std::cos(th), 0, m.base.z_axis + d * std::sin(th)};
+    }
+    std::vector<std::pair<uint32_t, double>> got, want;
+    for_wall_hits(m, blade, p, r, range, [&](const WallHit& w) { got.push_back({w.key, w.overlap}); });
+    const long k0 = static_cast<long>(std::floor((p.x - m.base.x_first) / m.base.pitch));
+    for (long k = k0; k <= k0 + 1; ++k) {
+      if (k < 0 || k >= m.base.count) continue;
+      const double ex = p.x - (m.base.x_first + k * m.base.pitch), ez = p.z - m.base.z_axis;
+      const double d = std::sqrt(ex * ex + ez * ez);
+      if (std::abs(d - reach_c) < 1e-9 * reach_c) ++near_boundary;
+      if (d >= r + range + kRc || d <= 0) continue;
+      want.push_back({wall_key(kWallBase, static_cast<uint32_t>(k)), r + kRc - d});
+    }
+    ASSERT_EQ(got, want) << "sphere at x = " << p.x << ", z = " << p.z;
+    hits += static_cast<int>(got.size());
+  }
+  std::printf("base shortcut: %d hits over 4000 positions, %d within 1e-9 of the boundary\n", hits, near_boundary);
+  EXPECT_GT(hits, 1000);
+  EXPECT_GT(near_boundary, 100);
 }
 
 }  // namespace
