@@ -4,9 +4,11 @@
 //   gap diagnose --real OBS.json --scene SCENE.toml [--effects a,b] [--fidelity fast|paper]
 //                [--withhold KEY=VALUES] [--replicates R] [--jobs N] --out DIR
 //   gap selftest [--trials N] [--seed S] [--fidelity fast] [--scene SCENE] --out DIR
+//   gap power [--effects a,b] [--strength NAME=S1,S2]... [--seeds N] [--fidelity fast] --out DIR
 // Simulations are child processes of this executable (or, with --scheduler slurm, the tasks of
 // a Slurm job array per batch, scripts in CACHE/slurm/), cached by scene hash in --cache
 // (default $SPREADLAB_CACHE/gap or ~/.cache/spreadlab/gap), so a re-run is free.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -20,6 +22,7 @@
 #include "engine/gap/diagnose.h"
 #include "engine/gap/effects.h"
 #include "engine/gap/observations.h"
+#include "engine/gap/power.h"
 #include "engine/gap/selftest.h"
 #include "engine/gap/simulator.h"
 #include "engine/util/atomic_file.h"
@@ -48,33 +51,36 @@ struct SimArgs {
   batch::SchedulerArgs sched;
 };
 
-void add_sim_options(CLI::App* c, SimArgs& a, bool scene_required, bool seed_option = true) {
+// diagnosis: also the options of the diagnosis itself (grid, ranking, confirmation, noise model)
+void add_sim_options(CLI::App* c, SimArgs& a, bool scene_required, bool seed_option = true, bool diagnosis = true) {
   auto* o = c->add_option("--scene", a.scene, "the model: a scene file (TOML)");
   if (scene_required) o->required();
   c->add_option("--set", a.sets, "override a scene key of the model, KEY=VALUE (repeatable)");
   c->add_option("--effects", a.effects, "candidate effects, comma separated (default: all; see `gap effects`)");
   c->add_option("--fidelity", a.fidelity, "fast (a tiny domain: 150 clumps, 5 D wide, 10 D layer) | paper (the scene as given)");
-  c->add_option("--replicates", a.replicates, "seeds per effect strength, per confirmation and per shrink point (default 3)")
-      ->check(CLI::Range(1, 100));
-  c->add_option("--baseline-replicates", a.baseline_replicates, "seeds of the baseline, for the noise (default 3)")
-      ->check(CLI::Range(2, 100));
-  c->add_option("--grid", a.grid, "strengths simulated per effect besides the baseline's (default 2)")
-      ->check(CLI::Range(1, 20));
-  c->add_option("--huber-k", a.huber_k,
-                "rank effects by Huber's misfit with this k instead of chi^2 (default 0: plain chi^2)")
-      ->check(CLI::Range(0.0, 100.0));
-  c->add_option("--tie-delta-chi2", a.tie_delta_chi2,
-                "report candidates whose fit is within this chi^2 of the blamed effect's as not distinguished "
-                "(default 2; 0: only alike signatures)")
-      ->check(CLI::Range(0.0, 1000.0));
-  c->add_option("--confirm", a.confirm_rule,
-                "first: blame the first confirmed candidate in BIC order (default); best: re-simulate the "
-                "leading candidates and blame the lowest re-simulated misfit")
-      ->check(CLI::IsMember({"best", "first"}));
-  c->add_option("--noise-from", a.noise_from,
-                "all: the simulation noise from every replicated simulation, baseline and response grid (default); "
-                "baseline: from the baseline's seeds alone")
-      ->check(CLI::IsMember({"all", "baseline"}));
+  if (diagnosis) {
+    c->add_option("--replicates", a.replicates, "seeds per effect strength, per confirmation and per shrink point (default 3)")
+        ->check(CLI::Range(1, 100));
+    c->add_option("--baseline-replicates", a.baseline_replicates, "seeds of the baseline, for the noise (default 3)")
+        ->check(CLI::Range(2, 100));
+    c->add_option("--grid", a.grid, "strengths simulated per effect besides the baseline's (default 2)")
+        ->check(CLI::Range(1, 20));
+    c->add_option("--huber-k", a.huber_k,
+                  "rank effects by Huber's misfit with this k instead of chi^2 (default 0: plain chi^2)")
+        ->check(CLI::Range(0.0, 100.0));
+    c->add_option("--tie-delta-chi2", a.tie_delta_chi2,
+                  "report candidates whose fit is within this chi^2 of the blamed effect's as not distinguished "
+                  "(default 2; 0: only alike signatures)")
+        ->check(CLI::Range(0.0, 1000.0));
+    c->add_option("--confirm", a.confirm_rule,
+                  "first: blame the first confirmed candidate in BIC order (default); best: re-simulate the "
+                  "leading candidates and blame the lowest re-simulated misfit")
+        ->check(CLI::IsMember({"best", "first"}));
+    c->add_option("--noise-from", a.noise_from,
+                  "all: the simulation noise from every replicated simulation, baseline and response grid (default); "
+                  "baseline: from the baseline's seeds alone")
+        ->check(CLI::IsMember({"all", "baseline"}));
+  }
   c->add_option("--jobs", a.jobs, "simulations at a time (default: all cores)")->check(CLI::NonNegativeNumber);
   c->add_option("--threads-per-run", a.threads, "threads of each simulation (default 1)")->check(CLI::PositiveNumber);
   c->add_option("--engine", a.engine, "the spreadlab executable the simulations run with (default: this one)");
@@ -114,7 +120,7 @@ std::unique_ptr<gap::EngineSimulator> make_sim(const SimArgs& a) {
 }
 
 void add_gap(CLI::App& app) {
-  CLI::App* gapc = app.add_subcommand("gap", "sim-to-real gap diagnosis: observe, diagnose, selftest, effects");
+  CLI::App* gapc = app.add_subcommand("gap", "sim-to-real gap diagnosis: observe, diagnose, selftest, power, effects");
   gapc->require_subcommand(1);
 
   CLI::App* eff = gapc->add_subcommand("effects", "list the candidate effects (name, scene keys, off value, range)");
@@ -221,6 +227,58 @@ void add_gap(CLI::App& app) {
     std::printf("gap selftest: named %d of %d; median withheld shrink %s; %.0f s -> %s\n", r.json["named"].get<int>(),
                 o.trials, r.json["median_withheld_shrink"].dump().c_str(), r.json["wall_seconds"].get<double>(),
                 sout->c_str());
+  });
+  auto pa = std::make_shared<SimArgs>();
+  auto po = std::make_shared<gap::PowerOptions>();
+  auto pstr = std::make_shared<std::vector<std::string>>();
+  auto pout = std::make_shared<std::string>();
+  CLI::App* pw = gapc->add_subcommand(
+      "power", "how large a trace each effect leaves in data of this design, and how many seeds would make it detectable");
+  add_sim_options(pw, *pa, false, false, false);
+  pw->add_option("--strength", *pstr,
+                 "NAME=S1,S2,...: the strengths tried for an effect (repeatable; default: the self-test's draw "
+                 "interval's ends, half and all of the way to the far end of the range)");
+  pw->add_option("--seeds", po->seeds, "seeds per strength and of the baseline (default 8)")->check(CLI::Range(2, 1000));
+  pw->add_option("--gaps", po->gaps, "gaps (default 1.5 2.5: the self-test's calibration gaps)");
+  pw->add_option("--truth-replicates", po->design.truth_replicates, "the design judged: truth seeds per condition (default 2)")
+      ->check(CLI::Range(1, 1000));
+  pw->add_option("--replicates", po->design.replicates, "the design judged: model seeds per response point (default 3)")
+      ->check(CLI::Range(1, 1000));
+  pw->add_option("--noise", po->design.noise_rel, "the design judged: relative measurement noise (default 0.03)")
+      ->check(CLI::Range(0.0, 10.0));
+  pw->add_option("--out", *pout, "output folder (power.json, power.md)")->required();
+  pw->callback([pa, po, pstr, pout] {
+    const scene::Scene s = model_scene(*pa);
+    gap::PowerOptions o = *po;
+    if (!pa->effects.empty()) o.effects = gap::parse_effect_list(pa->effects);
+    for (const auto& arg : *pstr) {
+      const auto eq = arg.find('=');
+      if (eq == std::string::npos || eq == 0 || eq + 1 == arg.size())
+        throw InputError("gap power --strength '" + arg + "': expected NAME=S1,S2,... (e.g. stiffness=3.16,10)");
+      std::vector<double> v;
+      std::string rest = arg.substr(eq + 1);
+      size_t at = 0;
+      while (at <= rest.size()) {
+        const size_t comma = std::min(rest.find(',', at), rest.size());
+        const std::string tok = rest.substr(at, comma - at);
+        char* end = nullptr;
+        const double x = std::strtod(tok.c_str(), &end);
+        if (tok.empty() || *end != '\0' || !std::isfinite(x))
+          throw InputError("gap power --strength '" + arg + "': '" + tok + "' is not a number");
+        v.push_back(x);
+        at = comma + 1;
+      }
+      o.strengths.push_back({arg.substr(0, eq), v});
+    }
+    auto sim = make_sim(*pa);
+    const gap::PowerStudy r = gap::power_study(s, o, *sim);
+    fs::create_directories(*pout);
+    write_file_atomic(*pout + "/power.json", r.json.dump(1) + "\n");
+    write_file_atomic(*pout + "/power.md", r.markdown);
+    int undetectable = 0;
+    for (const auto& e : r.json["effects"]) undetectable += !e["detectable"].get<bool>();
+    std::printf("gap power: %zu effect strengths, %d below the detection limit of the design; %d simulations run -> %s\n",
+                r.json["effects"].size(), undetectable, sim->runs_done(), pout->c_str());
   });
 }
 

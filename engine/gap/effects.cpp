@@ -148,6 +148,13 @@ std::vector<std::string> effect_names() {
   return n;
 }
 
+const Effect& effect_named(const std::string& name, const std::string& where) {
+  if (const Effect* e = find_effect(name)) return *e;
+  std::string known;
+  for (const auto& n : effect_names()) known += (known.empty() ? "" : ", ") + n;
+  throw InputError(where + ": unknown effect '" + name + "' (known: " + known + ")");
+}
+
 std::vector<const Effect*> parse_effect_list(const std::string& csv) {
   std::vector<const Effect*> out;
   if (csv.empty() || csv == "all") {
@@ -159,12 +166,7 @@ std::vector<const Effect*> parse_effect_list(const std::string& csv) {
   std::string item;
   while (std::getline(ss, item, ',')) {
     if (item.empty()) continue;
-    const Effect* e = find_effect(item);
-    if (!e) {
-      std::string known;
-      for (const auto& n : effect_names()) known += (known.empty() ? "" : ", ") + n;
-      throw InputError("--effects: unknown effect '" + item + "' (known: " + known + ")");
-    }
+    const Effect* e = &effect_named(item, "--effects");
     if (std::find(out.begin(), out.end(), e) == out.end()) out.push_back(e);
   }
   if (out.empty()) throw InputError("--effects: no effect named");
@@ -175,6 +177,14 @@ Scene with_effect(const Scene& base, const Effect& e, double s) {
   Scene out = base;
   e.apply(out, s);
   return out;
+}
+
+double strength_towards_far_end(const Scene& base, const Effect& e, double f) {
+  const double b = e.baseline ? e.baseline(base) : e.off;
+  if (e.discrete) return b < 0.5 ? e.hi : e.lo;
+  const bool up = e.log_scale ? std::log(e.hi / b) >= std::log(b / e.lo) : (e.hi - b) >= (b - e.lo);
+  const double end = up ? e.hi : e.lo;
+  return e.log_scale ? b * std::pow(end / b, f) : b + f * (end - b);
 }
 
 }  // namespace spreadlab::gap

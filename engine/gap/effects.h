@@ -53,11 +53,17 @@ struct Effect {
 // All effects, in the order they are reported.
 const std::vector<Effect>& effects();
 const Effect* find_effect(const std::string& name);
+// The effect of that name; InputError "WHERE: unknown effect 'NAME' (known: ...)" when none.
+const Effect& effect_named(const std::string& name, const std::string& where);
 std::vector<std::string> effect_names();
 // Parses "a,b,c"; "" = the default candidates, "all" = every effect; InputError listing the
 // known names for an unknown one.
 std::vector<const Effect*> parse_effect_list(const std::string& csv);
 // The scene with effect e at strength s (the other effects as in base).
 scene::Scene with_effect(const scene::Scene& base, const Effect& e, double s);
+// The strength a fraction f of the way from the baseline's strength to the far end of e's range
+// (the end with more room; in log for log effects); for a discrete effect its other value. The
+// self-test draws its hidden strengths so, and the power study tries the draw's ends.
+double strength_towards_far_end(const scene::Scene& base, const Effect& e, double f);
 
 }  // namespace spreadlab::gap

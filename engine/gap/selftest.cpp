@@ -28,7 +28,7 @@ double median(std::vector<double> v) {
 
 Observations synthetic_observations(const std::vector<RunObservables>& runs, double noise_rel, unsigned long long seed,
                                     bool pool_spread) {
-  Observations o = combine_runs(runs, 0.02, pool_spread);
+  Observations o = combine_runs(runs, kTruthRelFloor, pool_spread);
   std::mt19937_64 g(seed);
   for (auto& ob : o.items) {
     // the measurement's own uncertainty: noise_rel of the value, at least the counting floor
@@ -65,17 +65,10 @@ SelftestResult selftest(const scene::Scene& base, const SelftestOptions& opt, Si
         "|---|---|---|---|---|---|---|---|---|---|\n";
   for (int t = 0; t < opt.trials; ++t) {
     const Effect* e = hidden[static_cast<size_t>(powder::uniform01(rng) * hidden.size()) % hidden.size()];
+    // towards the far end of the range (the side with more room)
     const double b = e->baseline ? e->baseline(base) : e->off;
-    double s = 0;
     const double f = opt.min_fraction + (1 - opt.min_fraction) * powder::uniform01(rng);
-    if (e->discrete) {
-      s = b < 0.5 ? e->hi : e->lo;
-    } else {
-      // towards the far end of the range (the side with more room)
-      const bool up = e->log_scale ? std::log(e->hi / b) >= std::log(b / e->lo) : (e->hi - b) >= (b - e->lo);
-      const double end = up ? e->hi : e->lo;
-      s = e->log_scale ? b * std::pow(end / b, f) : b + f * (end - b);
-    }
+    const double s = strength_towards_far_end(base, *e, f);
     // hidden truth: seeds far from the diagnosis's
     std::vector<scene::Scene> truth;
     const scene::Scene hs = with_effect(base, *e, s);

@@ -42,6 +42,9 @@ struct SelftestResult {
   std::string markdown;
 };
 
+// The relative floor of the synthetic truth's standard error (combine_runs' rel_floor).
+inline constexpr double kTruthRelFloor = 0.02;
+
 // Observations from simulated runs plus measurement noise (sigma = sqrt(se^2 + noise^2)).
 Observations synthetic_observations(const std::vector<RunObservables>& runs, double noise_rel, unsigned long long seed,
                                     bool pool_spread = true);

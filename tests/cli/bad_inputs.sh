@@ -144,6 +144,11 @@ E2 "o_nosigma.json: observations\[0\] \(coverage\): missing \"sigma\"" out "obse
 E2 "o_negsigma.json: observations\[0\] \(coverage\): \"sigma\" is negative" out "observations: negative sigma" -- timeout 60 "$EXE" "${GD[@]}" --real o_negsigma.json
 E2 "o_cannot.json: observations\[0\]: the scene cannot run gap_over_D=60" out "observations: a gap the scene cannot run" -- timeout 60 "$EXE" "${GD[@]}" --real o_cannot.json
 E2 "o_speed.json: observations\[0\] \(coverage\): \"speed\" must be > 0" out "observations: a negative speed" -- timeout 60 "$EXE" "${GD[@]}" --real o_speed.json
+GP=(gap power --scene "$CI" --cache "$WORK/gap-bad-cache" --out out)
+E2 "gap power --strength 'stiffness=abc': 'abc' is not a number" out "gap power: a strength not a number" -- timeout 60 "$EXE" "${GP[@]}" --strength stiffness=abc
+E2 "gap power --strength: unknown effect 'stiff' \(known: rolling_resistance" out "gap power: an unknown effect" -- timeout 60 "$EXE" "${GP[@]}" --strength stiff=3
+E2 "gap power --strength stiffness: 30 is outside its range \[0.3, 10\]" out "gap power: a strength out of range" -- timeout 60 "$EXE" "${GP[@]}" --strength stiffness=30
+E2 "gap power --strength 'stiffness': expected NAME=S1,S2" out "gap power: a strength without values" -- timeout 60 "$EXE" "${GP[@]}" --strength stiffness
 if [ -e "$WORK/gap-bad-cache" ] && [ -n "$(ls -A "$WORK/gap-bad-cache" 2>/dev/null)" ]; then
   bad "observations: no simulation ran for a bad file" "$(ls "$WORK/gap-bad-cache" | head -3 | tr '\n' ' ')"
 else
