@@ -59,7 +59,7 @@ void add_sim_options(CLI::App* c, SimArgs& a, bool scene_required, bool seed_opt
   c->add_option("--effects", a.effects, "candidate effects, comma separated (default: all; see `gap effects`)");
   c->add_option("--fidelity", a.fidelity, "fast (a tiny domain: 150 clumps, 5 D wide, 10 D layer) | paper (the scene as given)");
   if (diagnosis) {
-    c->add_option("--replicates", a.replicates, "seeds per effect strength, per confirmation and per shrink point (default 3)")
+    c->add_option("--replicates", a.replicates, "seeds per effect strength, per confirmation and per shrink point (default 5)")
         ->check(CLI::Range(1, 100));
     c->add_option("--baseline-replicates", a.baseline_replicates, "seeds of the baseline, for the noise (default 3)")
         ->check(CLI::Range(2, 100));
@@ -242,7 +242,7 @@ void add_gap(CLI::App& app) {
   pw->add_option("--gaps", po->gaps, "gaps (default 1.5 2.5: the self-test's calibration gaps)");
   pw->add_option("--truth-replicates", po->design.truth_replicates, "the design judged: truth seeds per condition (default 2)")
       ->check(CLI::Range(1, 1000));
-  pw->add_option("--replicates", po->design.replicates, "the design judged: model seeds per response point (default 3)")
+  pw->add_option("--replicates", po->design.replicates, "the design judged: model seeds per response point (default 5)")
       ->check(CLI::Range(1, 1000));
   pw->add_option("--noise", po->design.noise_rel, "the design judged: relative measurement noise (default 0.03)")
       ->check(CLI::Range(0.0, 10.0));

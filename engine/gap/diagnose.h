@@ -24,11 +24,12 @@ namespace spreadlab::gap {
 
 struct DiagnoseOptions {
   std::vector<const Effect*> effects;  // empty = all
-  // seeds per effect grid point, per confirmation and per shrink point. 3 since session 9: on
-  // the fast-tier self-test (seed 5, cold) 2 seeds left the contact effects' fitted strengths
-  // biased low (3 of 10 named, withheld shrink 27 %); 3 seeds named 4 and shrank 52 %, in 22.5
-  // minutes. (Session 2: 1 seed 7 of 10, 2 seeds 8 of 10 on the development seed.)
-  int replicates = 3;
+  // seeds per effect grid point, per confirmation and per shrink point. 5 since session 15: on
+  // the same truths 5 seeds named 13 of 20 trials against 3 seeds' 11 (seeds 8 and 10), and a
+  // fresh seed 11 cold named 7 of 10 in 18.3 minutes. (Session 9: 2 seeds left the contact
+  // effects' fitted strengths biased low, 3 of 10 named; 3 seeds 4. Session 2: 1 seed 7 of 10,
+  // 2 seeds 8 of 10 on the development seed.)
+  int replicates = 5;
   int baseline_replicates = 3;         // seeds of the baseline (noise estimate), >= 2 (3: two degrees of freedom)
   int grid_points = 2;                 // strengths per effect besides the baseline's
   std::string withhold;                // "gap_over_D=2.5,3.0" | "speed=..." | "observable=a,b"; "" = default

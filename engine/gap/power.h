@@ -27,6 +27,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/gap/diagnose.h"
 #include "engine/gap/effects.h"
 #include "engine/gap/observations.h"
 #include "engine/gap/simulator.h"
@@ -36,7 +37,7 @@ namespace spreadlab::gap {
 
 struct PowerDesign {
   int truth_replicates = 2;  // T: seeds behind each "real" observation (the self-test's default)
-  int replicates = 3;        // R: seeds per response point (diagnose's default)
+  int replicates = DiagnoseOptions{}.replicates;  // R: seeds per response point (diagnose's default)
   double noise_rel = 0.03;   // the measurement noise (the self-test's default)
   double power = 0.8;        // P of the detection limit
 };

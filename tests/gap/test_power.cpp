@@ -48,7 +48,10 @@ TEST(Power, ExactMeansAndSpreadsGiveTheStatedSignalAndSeedCount) {
   const int n = 6;
   const auto base = alternating(n, {{"coverage", {0.9, 0.05}}, {"layer_solid_fraction", {0.2, 0.001}}});
   const auto eff = alternating(n, {{"coverage", {0.81, 0.05}}, {"layer_solid_fraction", {0.206, 0.001}}});
-  gap::PowerDesign d;  // T = 2, R = 3, 3 %
+  gap::PowerDesign d;
+  d.truth_replicates = 2;
+  d.replicates = 3;
+  d.noise_rel = 0.03;
   const gap::PowerEstimate e = gap::estimate_power(base, eff, d);
   ASSERT_EQ(e.n_points, 2);
   EXPECT_EQ(e.seeds_base, n);
