@@ -208,6 +208,9 @@ void add_gap(CLI::App& app) {
   st->add_option("--hidden", *shidden, "effects that may be hidden (default: the candidates)");
   st->add_option("--gaps", *sgaps, "gaps of the synthetic data; the last is withheld (default 1.5 2.5 2.0)");
   st->add_option("--noise", so->noise_rel, "relative measurement noise (default 0.03)");
+  st->add_option("--observables", so->observables,
+                 "observables the synthetic data hold (default: all), as a rig that measures only some")
+      ->delimiter(',');
   st->add_option("--truth-replicates", so->truth_replicates, "seeds of each hidden-truth simulation (default 2)")
       ->check(CLI::Range(1, 100));
   st->add_option("--out", *sout, "output folder (selftest.json, selftest.md, trial*/)")->required();

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "engine/scene/powder.h"
+#include "engine/util/errors.h"
 
 namespace spreadlab::gap {
 
@@ -43,6 +44,12 @@ Observations synthetic_observations(const std::vector<RunObservables>& runs, dou
 
 SelftestResult selftest(const scene::Scene& base, const SelftestOptions& opt, Simulator& sim, const std::string& trial_dir) {
   const auto t_start = std::chrono::steady_clock::now();
+  for (const auto& name : opt.observables)
+    if (!find_observable(name)) {
+      std::string known;
+      for (const auto& i : observables()) known += (known.empty() ? "" : ", ") + i.name;
+      throw InputError("gap selftest --observables: unknown observable '" + name + "' (known: " + known + ")");
+    }
   std::vector<const Effect*> cands = opt.diagnose.effects;
   if (cands.empty()) cands = parse_effect_list("");  // the default candidates
   std::vector<const Effect*> hidden = opt.hidden.empty() ? cands : opt.hidden;
@@ -78,7 +85,11 @@ SelftestResult selftest(const scene::Scene& base, const SelftestOptions& opt, Si
     char what[128];
     std::snprintf(what, sizeof what, "trial %d/%d: hidden truth", t + 1, opt.trials);
     const auto runs = sim.run(truth, what);
-    const Observations real = synthetic_observations(runs, opt.noise_rel, opt.seed * 7919 + t, opt.pool_truth_spread);
+    Observations real = synthetic_observations(runs, opt.noise_rel, opt.seed * 7919 + t, opt.pool_truth_spread);
+    if (!opt.observables.empty())
+      std::erase_if(real.items, [&](const Observation& o) {
+        return std::find(opt.observables.begin(), opt.observables.end(), o.observable) == opt.observables.end();
+      });
     DiagnoseOptions d = opt.diagnose;
     d.effects = cands;
     if (opt.gaps.size() >= 2) {

@@ -32,6 +32,9 @@ struct SelftestOptions {
   bool pool_truth_spread = true;
   DiagnoseOptions diagnose;             // effects, replicates, grid (withhold is set per trial)
   std::vector<const Effect*> hidden;    // effects that may be hidden (empty = the candidates)
+  // Observables the synthetic data hold (empty = every one the runs give), as a rig measures
+  // only some; the names are checked against the vocabulary.
+  std::vector<std::string> observables;
   // The hidden strength is drawn between the off value and the range end, at least this far
   // from off (as a fraction of the way), so that the effect is there to be found.
   double min_fraction = 0.5;

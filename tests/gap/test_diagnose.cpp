@@ -387,6 +387,28 @@ TEST(Selftest, BlindTrialsWithAnAnalyticSimulatorNameTheHiddenEffectAndReuseTheR
   EXPECT_LE(r.json["named_detectable"].get<int>(), r.json["named"].get<int>());
 }
 
+// --observables: the synthetic data hold only the observables named (a rig that measures
+// fewer), so each trial is calibrated on those alone; an unknown name is refused up front.
+TEST(Selftest, SyntheticDataHoldOnlyTheObservablesNamed) {
+  Mock sim;
+  gap::SelftestOptions o;
+  o.trials = 2;
+  o.seed = 11;
+  o.diagnose.effects = two();
+  o.observables = {"coverage", "jam_frequency_hz"};
+  const auto r = gap::selftest(base(), o, sim);
+  for (const auto& t : r.json["trials"]) EXPECT_EQ(t.value("n_calibration", 0), 2 * 2) << t.dump();  // 2 observables x 2 gaps
+  o.observables = {"coverage", "heap_volume"};
+  const int before = sim.runs_done();
+  try {
+    gap::selftest(base(), o, sim);
+    FAIL() << "no error for an unknown observable";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown observable 'heap_volume'"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(sim.runs_done(), before);
+}
+
 // An engine whose cohesion response holds only at the simulated grid strengths: a fit between
 // them is a promise the re-simulation breaks, and the confirmation must refuse to blame it.
 class GridOnlyCohesion : public Mock {
