@@ -208,15 +208,21 @@ void add_gap(CLI::App& app) {
   st->add_option("--hidden", *shidden, "effects that may be hidden (default: the candidates)");
   st->add_option("--gaps", *sgaps, "gaps of the synthetic data; the last is withheld (default 1.5 2.5 2.0)");
   st->add_option("--noise", so->noise_rel, "relative measurement noise (default 0.03)");
-  st->add_option("--observables", so->observables,
-                 "observables the synthetic data hold (default: all), as a rig that measures only some")
+  auto sobs = std::make_shared<std::vector<std::string>>();
+  st->add_option("--observables", *sobs,
+                 "observables the synthetic data hold, as a rig that measures only some; 'all': every one (default at "
+                 "--fidelity fast: all but heap_angle_deg and ux_under_blade; paper: all)")
       ->delimiter(',');
   st->add_option("--truth-replicates", so->truth_replicates, "seeds of each hidden-truth simulation (default 2)")
       ->check(CLI::Range(1, 100));
   st->add_option("--out", *sout, "output folder (selftest.json, selftest.md, trial*/)")->required();
-  st->callback([sa, so, sout, shidden, sgaps, sseed] {
+  st->callback([sa, so, sout, shidden, sgaps, sseed, sobs] {
     const scene::Scene s = model_scene(*sa);
     gap::SelftestOptions o = *so;
+    if (sobs->empty())
+      o.observables = gap::default_selftest_observables(sa->fidelity);
+    else if (!(sobs->size() == 1 && (*sobs)[0] == "all"))
+      o.observables = *sobs;
     o.seed = *sseed;
     o.gaps = *sgaps;
     o.diagnose = diag_options(*sa);

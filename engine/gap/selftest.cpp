@@ -27,6 +27,14 @@ double median(std::vector<double> v) {
 }
 }  // namespace
 
+std::vector<std::string> default_selftest_observables(const std::string& fidelity) {
+  if (fidelity != "fast") return {};
+  std::vector<std::string> v;
+  for (const auto& i : observables())
+    if (i.name != "heap_angle_deg" && i.name != "ux_under_blade") v.push_back(i.name);
+  return v;
+}
+
 Observations synthetic_observations(const std::vector<RunObservables>& runs, double noise_rel, unsigned long long seed,
                                     bool pool_spread) {
   Observations o = combine_runs(runs, kTruthRelFloor, pool_spread);
@@ -156,6 +164,8 @@ SelftestResult selftest(const scene::Scene& base, const SelftestOptions& opt, Si
   }
   SelftestResult r;
   r.json["trials"] = trials;
+  // what the synthetic rig measured (empty: every observable the runs give)
+  r.json["observables"] = opt.observables;
   r.json["confusion"] = confusion;
   r.json["named"] = named;
   r.json["named_alone"] = named_alone;
@@ -174,6 +184,11 @@ SelftestResult selftest(const scene::Scene& base, const SelftestOptions& opt, Si
        << (opt.trials > 0 ? set_sizes / opt.trials : 0.0) << " effects on average); median withheld shrink "
        << (shrinks.empty() ? std::string("-") : std::to_string(median(shrinks))) << "; " << sim.runs_done()
        << " simulations run.\n\n";
+  if (!opt.observables.empty()) {
+    head << "The synthetic data hold only:";
+    for (const auto& o : opt.observables) head << " " << o;
+    head << ".\n\n";
+  }
   r.markdown = head.str() + md.str();
   return r;
 }

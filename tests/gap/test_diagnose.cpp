@@ -409,6 +409,26 @@ TEST(Selftest, SyntheticDataHoldOnlyTheObservablesNamed) {
   EXPECT_EQ(sim.runs_done(), before);
 }
 
+TEST(Selftest, TheFastTiersRigLeavesOutTheHeapAngleAndTheVelocitiesBehindTheBlade) {
+  const auto fast = gap::default_selftest_observables("fast");
+  EXPECT_TRUE(gap::default_selftest_observables("paper").empty());  // paper: every observable
+  EXPECT_EQ(fast.size() + 2, gap::observables().size());
+  for (const auto& name : fast) {
+    EXPECT_NE(gap::find_observable(name), nullptr) << name;
+    EXPECT_NE(name, "heap_angle_deg");
+    EXPECT_NE(name, "ux_under_blade");
+  }
+  Mock sim;
+  gap::SelftestOptions o;
+  o.trials = 1;
+  o.seed = 11;
+  o.diagnose.effects = two();
+  o.observables = fast;
+  const auto r = gap::selftest(base(), o, sim);
+  EXPECT_EQ(r.json["observables"].get<std::vector<std::string>>(), fast);  // the rig is on record
+  EXPECT_NE(r.markdown.find("The synthetic data hold only: deposited_volume_per_area"), std::string::npos) << r.markdown;
+}
+
 // An engine whose cohesion response holds only at the simulated grid strengths: a fit between
 // them is a promise the re-simulation breaks, and the confirmation must refuse to blame it.
 class GridOnlyCohesion : public Mock {

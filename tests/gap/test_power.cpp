@@ -65,7 +65,9 @@ TEST(Power, ExactMeansAndSpreadsGiveTheStatedSignalAndSeedCount) {
   EXPECT_DOUBLE_EQ(e.signal2_limit, gap::detectable_signal2(2, 0.8));
   // solid fraction: 3 % of 0.2 = 0.006, so its shift is one measurement sigma whatever the seeds
   for (const auto& p : e.points)
-    if (p.key.rfind("layer_solid_fraction", 0) == 0) EXPECT_NEAR(p.sigma, std::sqrt(sigma2(vs, 0.2, 2, 3, 0.03)), 1e-15);
+    if (p.key.rfind("layer_solid_fraction", 0) == 0) {
+      EXPECT_NEAR(p.sigma, std::sqrt(sigma2(vs, 0.2, 2, 3, 0.03)), 1e-15);
+    }
   // the standard error: per point 4 d^2 tau^2 + 2 tau^4 over sigma^4
   auto se = [&](int T, int R) {
     const double sc = sigma2(vc, 0.9, T, R, 0.03), ss = sigma2(vs, 0.2, T, R, 0.03);
@@ -85,7 +87,9 @@ TEST(Power, ExactMeansAndSpreadsGiveTheStatedSignalAndSeedCount) {
   ASSERT_GE(lo, 1);
   EXPECT_LE(lo, e.seeds_needed);
   EXPECT_GE(S(lo, lo) + 1.645 * se(lo, lo), e.signal2_limit);
-  if (lo > 1) EXPECT_LT(S(lo - 1, lo - 1) + 1.645 * se(lo - 1, lo - 1), e.signal2_limit);
+  if (lo > 1) {
+    EXPECT_LT(S(lo - 1, lo - 1) + 1.645 * se(lo - 1, lo - 1), e.signal2_limit);
+  }
   std::printf("power: S = %.3f (S* %.3f), infinite seeds %.3f, seeds needed %d\n", e.signal2, e.signal2_limit,
               e.signal2_infinite_seeds, e.seeds_needed);
 }
