@@ -96,6 +96,14 @@ scene::Scene model_scene(const SimArgs& a) {
   return s;
 }
 
+// --observables of selftest and power: none given = the tier's rig, "all" = every observable
+// (an empty list), else the names (selftest and power_study check them).
+std::vector<std::string> rig_observables(const std::vector<std::string>& given, const std::string& fidelity) {
+  if (given.empty()) return gap::default_selftest_observables(fidelity);
+  if (given.size() == 1 && given[0] == "all") return {};
+  return given;
+}
+
 gap::DiagnoseOptions diag_options(const SimArgs& a) {
   gap::DiagnoseOptions d;
   d.effects = gap::parse_effect_list(a.effects);
@@ -219,10 +227,7 @@ void add_gap(CLI::App& app) {
   st->callback([sa, so, sout, shidden, sgaps, sseed, sobs] {
     const scene::Scene s = model_scene(*sa);
     gap::SelftestOptions o = *so;
-    if (sobs->empty())
-      o.observables = gap::default_selftest_observables(sa->fidelity);
-    else if (!(sobs->size() == 1 && (*sobs)[0] == "all"))
-      o.observables = *sobs;
+    o.observables = rig_observables(*sobs, sa->fidelity);
     o.seed = *sseed;
     o.gaps = *sgaps;
     o.diagnose = diag_options(*sa);
@@ -255,10 +260,16 @@ void add_gap(CLI::App& app) {
       ->check(CLI::Range(1, 1000));
   pw->add_option("--noise", po->design.noise_rel, "the design judged: relative measurement noise (default 0.03)")
       ->check(CLI::Range(0.0, 10.0));
+  auto pobs = std::make_shared<std::vector<std::string>>();
+  pw->add_option("--observables", *pobs,
+                 "the design judged: the observables the data hold; 'all': every one (default: the self-test's rig, "
+                 "at --fidelity fast all but heap_angle_deg and ux_under_blade)")
+      ->delimiter(',');
   pw->add_option("--out", *pout, "output folder (power.json, power.md)")->required();
-  pw->callback([pa, po, pstr, pout] {
+  pw->callback([pa, po, pstr, pout, pobs] {
     const scene::Scene s = model_scene(*pa);
     gap::PowerOptions o = *po;
+    o.design.observables = rig_observables(*pobs, pa->fidelity);
     if (!pa->effects.empty()) o.effects = gap::parse_effect_list(pa->effects);
     for (const auto& arg : *pstr) {
       const auto eq = arg.find('=');

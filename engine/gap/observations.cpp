@@ -48,8 +48,30 @@ const ObservableInfo* find_observable(const std::string& name) {
   return nullptr;
 }
 
+namespace {
+std::string known_observable_names() {
+  std::string known;
+  for (const auto& i : observables()) known += (known.empty() ? "" : ", ") + i.name;
+  return known;
+}
+}  // namespace
+
+void check_observable_names(const std::vector<std::string>& names, const std::string& where) {
+  for (const auto& name : names)
+    if (!find_observable(name))
+      throw InputError(where + ": unknown observable '" + name + "' (known: " + known_observable_names() + ")");
+}
+
 std::string Observation::noise_group() const {
-  return observable + (at_over_D ? "@" + fmt(*at_over_D) : "") + ",U=" + fmt(speed);
+  // appended piece by piece: the one-expression form trips GCC 12's false -Wrestrict (PR 105651)
+  std::string g = observable;
+  if (at_over_D) {
+    g += '@';
+    g += fmt(*at_over_D);
+  }
+  g += ",U=";
+  g += fmt(speed);
+  return g;
 }
 std::string Observation::condition() const { return "gap=" + fmt(gap_over_D) + ",U=" + fmt(speed); }
 std::string Observation::key() const {
@@ -73,11 +95,7 @@ Observations parse_observations(const nlohmann::json& j, const std::string& name
     ob.observable = e["observable"];
     where += " (" + ob.observable + ")";
     const ObservableInfo* info = find_observable(ob.observable);
-    if (!info) {
-      std::string known;
-      for (const auto& k : observables()) known += (known.empty() ? "" : ", ") + k.name;
-      throw InputError(where + ": unknown observable (known: " + known + ")");
-    }
+    if (!info) throw InputError(where + ": unknown observable (known: " + known_observable_names() + ")");
     auto number = [&](const char* k, bool required, double& out) {
       if (!e.contains(k)) {
         if (required) throw InputError(where + ": missing \"" + std::string(k) + "\"");

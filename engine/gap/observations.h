@@ -22,6 +22,8 @@ struct ObservableInfo {
 };
 const std::vector<ObservableInfo>& observables();
 const ObservableInfo* find_observable(const std::string& name);
+// InputError "<where>: unknown observable 'x' (known: ...)" for a name not in the vocabulary.
+void check_observable_names(const std::vector<std::string>& names, const std::string& where);
 
 struct Observation {
   std::string observable;

@@ -21,10 +21,13 @@ struct Group {
   int n = 0;
 };
 
-// Per point key: mean, sd and count over the runs (combine_runs, without its floors).
-std::map<std::string, Group> groups_of(const std::vector<RunObservables>& runs) {
+// Per point key: mean, sd and count over the runs (combine_runs, without its floors), of the
+// observables in `only` (empty: all).
+std::map<std::string, Group> groups_of(const std::vector<RunObservables>& runs, const std::vector<std::string>& only) {
   std::map<std::string, Group> out;
-  for (const auto& o : combine_runs(runs, 0.0, false).items) out[o.key()] = {o.value, o.spread, o.n};
+  for (const auto& o : combine_runs(runs, 0.0, false).items)
+    if (only.empty() || std::find(only.begin(), only.end(), o.observable) != only.end())
+      out[o.key()] = {o.value, o.spread, o.n};
   return out;
 }
 
@@ -66,7 +69,7 @@ std::string fmt(const char* f, double v) {
 PowerEstimate estimate_power(const std::vector<RunObservables>& base, const std::vector<RunObservables>& effect,
                              const PowerDesign& d, int max_seeds) {
   PowerEstimate e;
-  const auto gb = groups_of(base), ge = groups_of(effect);
+  const auto gb = groups_of(base, d.observables), ge = groups_of(effect, d.observables);
   // seeds per condition: runs over conditions (every point of a full group has this many)
   int nb = 0, ne = 0;
   for (const auto& [k, g] : gb) nb = std::max(nb, g.n);
@@ -117,6 +120,7 @@ PowerStudy power_study(const scene::Scene& base, const PowerOptions& o, Simulato
   const auto t0 = std::chrono::steady_clock::now();
   if (o.seeds < 2) throw InputError("gap power: --seeds must be at least 2 (a spread needs two)");
   if (o.gaps.empty()) throw InputError("gap power: --gaps is empty");
+  check_observable_names(o.design.observables, "gap power --observables");
   for (double g : o.gaps) check_condition(base, g, o.speed, "gap power --gaps");
   std::vector<const Effect*> effs = o.effects.empty() ? parse_effect_list("") : o.effects;
   for (const auto& [name, v] : o.strengths) {
@@ -141,8 +145,10 @@ PowerStudy power_study(const scene::Scene& base, const PowerOptions& o, Simulato
      << o.seeds << " seeds per strength and of the baseline, at gaps";
   for (double g : o.gaps) md << " " << g;
   md << " D; the design judged: " << d.truth_replicates << " truth seeds, " << d.replicates
-     << " model seeds per response point, measurement noise " << 100 * d.noise_rel
-     << " %. S is the signal the effect leaves (sum of squared shifts over the design's sigma^2, its seed noise "
+     << " model seeds per response point, measurement noise " << 100 * d.noise_rel << " %, observables ";
+  if (d.observables.empty()) md << "all";
+  for (size_t i = 0; i < d.observables.size(); ++i) md << (i ? ", " : "") << d.observables[i];
+  md << ". S is the signal the effect leaves (sum of squared shifts over the design's sigma^2, its seed noise "
         "taken out), S* the signal at which the BIC test against the baseline passes with power "
      << d.power << ". An effect with S < S* cannot be named from such data by any method. +-: the standard "
         "error of S (a lower bound: the points of a run are correlated). S(k): truth and model both with k seeds. "
@@ -193,7 +199,8 @@ PowerStudy power_study(const scene::Scene& base, const PowerOptions& o, Simulato
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   nlohmann::json j = {{"seeds", o.seeds}, {"gaps", o.gaps}, {"speed", o.speed},
                       {"design", {{"truth_replicates", d.truth_replicates}, {"replicates", d.replicates},
-                                  {"noise_rel", d.noise_rel}, {"power", d.power}, {"truth_rel_floor", kTruthRelFloor}}},
+                                  {"noise_rel", d.noise_rel}, {"power", d.power}, {"truth_rel_floor", kTruthRelFloor},
+                                  {"observables", d.observables}}},
                       {"effects", rows}, {"simulations_run", sim.runs_done()}, {"wall_seconds", wall}};
   md << "\n" << sim.runs_done() << " simulations run (the rest from the cache), " << fmt("%.0f", wall) << " s.\n";
   return {j, md.str()};

@@ -40,6 +40,10 @@ struct PowerDesign {
   int replicates = DiagnoseOptions{}.replicates;  // R: seeds per response point (diagnose's default)
   double noise_rel = 0.03;   // the measurement noise (the self-test's default)
   double power = 0.8;        // P of the detection limit
+  // the observables the data hold (empty: every one the runs give), as the self-test's
+  // --observables: at the fast tier by default all but the heap angle and the velocities behind
+  // the blade (default_selftest_observables)
+  std::vector<std::string> observables;
 };
 
 struct PointShift {

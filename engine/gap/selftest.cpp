@@ -52,12 +52,7 @@ Observations synthetic_observations(const std::vector<RunObservables>& runs, dou
 
 SelftestResult selftest(const scene::Scene& base, const SelftestOptions& opt, Simulator& sim, const std::string& trial_dir) {
   const auto t_start = std::chrono::steady_clock::now();
-  for (const auto& name : opt.observables)
-    if (!find_observable(name)) {
-      std::string known;
-      for (const auto& i : observables()) known += (known.empty() ? "" : ", ") + i.name;
-      throw InputError("gap selftest --observables: unknown observable '" + name + "' (known: " + known + ")");
-    }
+  check_observable_names(opt.observables, "gap selftest --observables");
   std::vector<const Effect*> cands = opt.diagnose.effects;
   if (cands.empty()) cands = parse_effect_list("");  // the default candidates
   std::vector<const Effect*> hidden = opt.hidden.empty() ? cands : opt.hidden;

@@ -149,6 +149,7 @@ E2 "gap power --strength 'stiffness=abc': 'abc' is not a number" out "gap power:
 E2 "gap power --strength: unknown effect 'stiff' \(known: rolling_resistance" out "gap power: an unknown effect" -- timeout 60 "$EXE" "${GP[@]}" --strength stiff=3
 E2 "gap power --strength stiffness: 30 is outside its range \[0.3, 10\]" out "gap power: a strength out of range" -- timeout 60 "$EXE" "${GP[@]}" --strength stiffness=30
 E2 "gap power --strength 'stiffness': expected NAME=S1,S2" out "gap power: a strength without values" -- timeout 60 "$EXE" "${GP[@]}" --strength stiffness
+E2 "gap power --observables: unknown observable 'heap_volume' \(known: deposited_volume_per_area" out "gap power: an unknown observable" -- timeout 60 "$EXE" "${GP[@]}" --observables coverage,heap_volume
 E2 "gap selftest --observables: unknown observable 'heap_volume' \(known: deposited_volume_per_area" out "gap selftest: an unknown observable" -- timeout 60 "$EXE" gap selftest --scene "$CI" --cache "$WORK/gap-bad-cache" --observables coverage,heap_volume --out out
 if [ -e "$WORK/gap-bad-cache" ] && [ -n "$(ls -A "$WORK/gap-bad-cache" 2>/dev/null)" ]; then
   bad "observations: no simulation ran for a bad file" "$(ls "$WORK/gap-bad-cache" | head -3 | tr '\n' ' ')"

@@ -96,6 +96,23 @@ TEST(Power, ExactMeansAndSpreadsGiveTheStatedSignalAndSeedCount) {
 
 // An effect that moves nothing: the shift estimates are minus their own noise, S < 0, and no
 // number of seeds reaches S*.
+// The design's observables: only those points count, so an observable the rig does not hold
+// adds nothing to S (here the only shifted one); an unknown name is an error of the study.
+TEST(Power, OnlyTheObservablesOfTheDesignCount) {
+  const int n = 6;
+  const auto base = alternating(n, {{"coverage", {0.9, 0.05}}, {"heap_angle_deg", {30.0, 2.0}}});
+  const auto eff = alternating(n, {{"coverage", {0.9, 0.05}}, {"heap_angle_deg", {40.0, 2.0}}});
+  gap::PowerDesign d;
+  const gap::PowerEstimate all = gap::estimate_power(base, eff, d);
+  EXPECT_EQ(all.n_points, 2);
+  EXPECT_GT(all.signal2, all.signal2_limit);
+  d.observables = {"coverage"};
+  const gap::PowerEstimate rig = gap::estimate_power(base, eff, d);
+  ASSERT_EQ(rig.n_points, 1);
+  EXPECT_EQ(rig.points[0].key.rfind("coverage", 0), 0u) << rig.points[0].key;
+  EXPECT_LT(rig.signal2, rig.signal2_limit);
+}
+
 TEST(Power, NoShiftIsNeverDetectable) {
   const auto base = alternating(4, {{"coverage", {0.9, 0.05}}, {"mass_flow_rate", {2e-6, 2e-7}}});
   const gap::PowerEstimate e = gap::estimate_power(base, base, gap::PowerDesign{});
@@ -185,5 +202,14 @@ TEST(Power, StudyRejectsBadStrengthsAndSeeds) {
   o.strengths = {};
   o.seeds = 1;
   EXPECT_THROW(gap::power_study(s, o, sim), InputError);
+  o.seeds = 2;
+  o.design.observables = {"coverage", "heap_volume"};
+  try {
+    gap::power_study(s, o, sim);
+    FAIL() << "no error for an unknown observable";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("gap power --observables: unknown observable 'heap_volume'"), std::string::npos)
+        << e.what();
+  }
   EXPECT_EQ(sim.runs_done(), 0);
 }
