@@ -32,5 +32,5 @@ for d in "${runs[@]}"; do
   [ -f "$d/summary.json" ] || { echo "gap_worked_case: $d did not finish (see $d.log)" >&2; exit 1; }
 done
 "$sl" gap observe "${runs[@]}" --pool-spread --out "$out/obs.json"
-"$sl" gap diagnose --real "$out/obs.json" --scene "$scene" --fidelity fast --jobs 2 --replicates 2 \
+"$sl" gap diagnose --real "$out/obs.json" --scene "$scene" --fidelity fast --jobs 2 \
   --withhold gap_over_D=2.0 --out "$out/diag"
