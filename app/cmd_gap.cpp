@@ -45,6 +45,7 @@ struct SimArgs {
   int replicates = gap::DiagnoseOptions{}.replicates, baseline_replicates = 3, grid = 2, jobs = 0, threads = 1;
   double huber_k = gap::DiagnoseOptions{}.huber_k;
   double tie_delta_chi2 = gap::DiagnoseOptions{}.tie_delta_chi2;
+  double tie_sigmas = gap::DiagnoseOptions{}.tie_sigmas;
   std::string confirm_rule = gap::DiagnoseOptions{}.confirm_rule;
   std::string noise_from = "all";
   long long seed = 1;
@@ -72,6 +73,10 @@ void add_sim_options(CLI::App* c, SimArgs& a, bool scene_required, bool seed_opt
                   "report candidates whose fit is within this chi^2 of the blamed effect's as not distinguished "
                   "(default 2; 0: only alike signatures)")
         ->check(CLI::Range(0.0, 1000.0));
+    c->add_option("--tie-sigmas", a.tie_sigmas,
+                  "also report candidates within this many standard deviations of the chi^2 difference's own noise "
+                  "(the responses are few-seed means) as not distinguished (default 1; 0: the fixed delta alone)")
+        ->check(CLI::Range(0.0, 100.0));
     c->add_option("--confirm", a.confirm_rule,
                   "first: blame the first confirmed candidate in BIC order (default); best: re-simulate the "
                   "leading candidates and blame the lowest re-simulated misfit")
@@ -112,6 +117,7 @@ gap::DiagnoseOptions diag_options(const SimArgs& a) {
   d.grid_points = a.grid;
   d.huber_k = a.huber_k;
   d.tie_delta_chi2 = a.tie_delta_chi2;
+  d.tie_sigmas = a.tie_sigmas;
   d.confirm_rule = a.confirm_rule;
   d.noise_from_responses = a.noise_from == "all";
   d.seed = a.seed;

@@ -444,6 +444,7 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
   // in the choice.
   nlohmann::json tried = nlohmann::json::array();
   std::vector<std::pair<const Cand*, double>> confirmed;  // (candidate, re-simulated misfit)
+  std::map<const Cand*, std::vector<double>> resim_mean;  // every tried candidate's re-simulated means
   auto resim_loss = [&](const Cand* c) {  // NaN: not confirmed
     for (const auto& [x, c2] : confirmed)
       if (x == c) return c2;
@@ -465,6 +466,7 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
       for (size_t i = 0; i < N; ++i)
         if (valid[i] && std::isfinite(m[i])) z[i] = z_score(y[i], sy[i], m[i], eR[i]);
       const double c2 = loss_over(z, calib, hk);
+      resim_mean[&c] = m;
       const bool ok = bic(c2, 1, n_cal) < bic(loss_cal0R, 0, n_cal);
       tried.push_back({{"effect", c.e->name}, {"strength", c.fit.strength}, {"chi2_interpolated", c.fit.chi2},
                        {"chi2_resimulated", c2}, {"confirmed", ok}});
@@ -527,6 +529,22 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
       return false;
     };
     const bool best_resimulated = !confirmed.empty();
+    // the variance of a candidate's calibration chi^2 from its response's own noise (tie_sigmas)
+    auto chi2_noise_var = [&](const std::vector<double>& m, const std::vector<double>& e) {
+      double v = 0;
+      for (size_t i = 0; i < N; ++i)
+        if (calib[i] && std::isfinite(m[i])) {
+          const double S2 = sy[i] * sy[i] + e[i] * e[i], r = y[i] - m[i];
+          v += 4 * r * r * e[i] * e[i] / (S2 * S2);
+        }
+      return v;
+    };
+    auto interp_var = [&](const Cand& c) {
+      std::vector<double> mf, ef;
+      c.r.at(c.fit.strength, mf, ef);
+      return chi2_noise_var(mf, ef);
+    };
+    auto resim_var = [&](const Cand* c) { return chi2_noise_var(resim_mean.at(c), eR); };
     for (size_t k : rank) {
       const Cand& c = cands[k];
       if (&c == best) continue;
@@ -536,15 +554,20 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
       // a tried candidate is compared by its re-simulated misfit (if it was confirmed), one not
       // tried by its interpolated fit; a candidate that failed confirmation is never tied
       bool tied = false;
-      double dchi2 = c.fit.chi2 - best->fit.chi2;
+      double dchi2 = c.fit.chi2 - best->fit.chi2, dchi2_sd = kNaN;
+      auto within = [&](double var) {
+        dchi2_sd = std::sqrt(var);
+        const double tol = std::max(opt.tie_delta_chi2, opt.tie_sigmas > 0 ? opt.tie_sigmas * dchi2_sd : 0.0);
+        return tol > 0 && dchi2 <= tol;
+      };
       if (was_tried(c)) {
         const double c2 = resim_loss(&c);
         if (best_resimulated && std::isfinite(c2)) {
           dchi2 = c2 - resim_loss(best);
-          tied = opt.tie_delta_chi2 > 0 && dchi2 <= opt.tie_delta_chi2;
+          tied = within(resim_var(&c) + resim_var(best));
         }
       } else {
-        tied = opt.tie_delta_chi2 > 0 && dchi2 <= opt.tie_delta_chi2 && c.bic_v < bics[0];
+        tied = within(interp_var(c) + interp_var(*best)) && c.bic_v < bics[0];
       }
       if (!alike && !tied) continue;
       conf.push_back(c.e->name);
@@ -552,13 +575,15 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
       conf_why.push_back({{"effect", c.e->name},
                           {"signature_correlation", r},
                           {"delta_chi2", dchi2},
+                          {"delta_chi2_sd", std::isfinite(dchi2_sd) ? nlohmann::json(dchi2_sd) : nlohmann::json(nullptr)},
                           {"reason", alike ? (tied ? "alike signature and near-tied fit" : "alike signature") : "near-tied fit"}});
     }
   }
   rep["confounded_with"] = conf;
   rep["confounding"] = conf_why;
   rep["confounding_rule"] = {{"signature_correlation_above", opt.confound_correlation},
-                             {"delta_chi2_within", opt.tie_delta_chi2}};
+                             {"delta_chi2_within", opt.tie_delta_chi2},
+                             {"or_within_sd_of_the_difference", opt.tie_sigmas}};
   if (best) {
     rep["best_strength"] = best->fit.strength;
     rep["best_strength_ci"] = {best->fit.lo, best->fit.hi};
@@ -698,7 +723,8 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
   if (best) md << " at strength " << g(best->fit.strength) << " (" << best->e->strength_doc << ")";
   if (!conf.empty()) {
     md << "; not distinguished from (signature correlation > " << g(opt.confound_correlation)
-       << ", or a fit within delta chi^2 = " << g(opt.tie_delta_chi2) << "):";
+       << ", or a fit within delta chi^2 = " << g(opt.tie_delta_chi2)
+       << (opt.tie_sigmas > 0 ? " or " + g(opt.tie_sigmas) + " sd of the difference's own noise" : std::string()) << "):";
     for (const auto& c : conf_why)
       md << " " << c["effect"].get<std::string>() << " (" << c["reason"].get<std::string>() << ", delta chi^2 "
          << g(c["delta_chi2"].get<double>()) << ", correlation " << g(c["signature_correlation"].get<double>()) << ")";

@@ -42,6 +42,15 @@ struct DiagnoseOptions {
   // support both about equally (Burnham & Anderson's delta < 2 rule). Candidates whose fit
   // failed confirmation, or that do not beat the baseline, are never tied. <= 0 turns it off.
   double tie_delta_chi2 = 2.0;
+  // ... or within this many standard deviations of the difference's own noise, whichever is
+  // larger: each response is a mean of a few seeds, so each candidate's chi^2 scatters by
+  // sqrt(sum 4 (y - m)^2 e^2 / S^4) (e: the response's sigma_sim, S^2 = sigma^2 + e^2), and a
+  // difference of ~20 between two 5-seed responses can be noise (the worked case of session
+  // 16: cohesion, the cause, 19.5 behind rolling resistance with a sd of the difference 14.7).
+  // 1 since session 16 (a difference within its own one-sigma noise is not evidence; on the
+  // cached self-tests of seeds 8, 10-14: 51 of 60 named against 48, the blamed set 1.5 effects
+  // on average against 1.2, 34 named alone against 37). <= 0: the fixed delta alone.
+  double tie_sigmas = 1.0;
   // The simulation variance of an observable pooled over the conditions (weighted by degrees
   // of freedom): C (B - 1) degrees of freedom from the baseline instead of B - 1 per point.
   bool pool_noise = true;

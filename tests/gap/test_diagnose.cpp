@@ -242,16 +242,24 @@ TEST(Diagnose, SimulationNoisePoolsEveryReplicatedGroupWeightedByDegreesOfFreedo
                 (l["gap_over_D"].get<double>() < 2 ? std::sqrt((2 * db * db + 10 * de * de) / 12.0) : db) / std::sqrt(3.0), 1e-12);
 }
 
-TEST(Diagnose, NearTiedFitsAreReportedAsNotDistinguishedAndOnlyWithinTheThreshold) {
-  Mock sim;
-  const scene::Scene s = base();
-  const auto real = both_effects_truth(sim, s);
+// The two tie tests' options: two candidates on a fine grid, two seeds, the fits alone decide
+// (no confirmation), both tie rules off.
+gap::DiagnoseOptions untied_fit_options() {
   gap::DiagnoseOptions o;
   o.effects = two();
   o.grid_points = 4;
   o.replicates = 2;          // the responses these numbers come from
   o.confirm_candidates = 0;  // the fits alone decide here
   o.tie_delta_chi2 = 0;      // off: the two signatures differ, nothing confounded
+  o.tie_sigmas = 0;
+  return o;
+}
+
+TEST(Diagnose, NearTiedFitsAreReportedAsNotDistinguishedAndOnlyWithinTheThreshold) {
+  Mock sim;
+  const scene::Scene s = base();
+  const auto real = both_effects_truth(sim, s);
+  gap::DiagnoseOptions o = untied_fit_options();
   const gap::Diagnosis d0 = gap::diagnose(real, s, o, sim);
   // which of the two wins the near-tie is the noise's choice; the rule must report the other
   ASSERT_TRUE(d0.best_effect == "rolling_resistance" || d0.best_effect == "cohesion") << d0.best_effect;
@@ -283,6 +291,37 @@ TEST(Diagnose, NearTiedFitsAreReportedAsNotDistinguishedAndOnlyWithinTheThreshol
   EXPECT_LT(dchi2, 2.0);
   o.tie_delta_chi2 = gap::DiagnoseOptions{}.tie_delta_chi2;
   EXPECT_EQ(gap::diagnose(real, s, o, sim).confounded_with.size(), 1u);
+}
+
+// The noise-aware tie (tie_sigmas): with the fixed delta off, the other candidate is tied exactly
+// when its delta chi^2 is within tie_sigmas standard deviations of the difference's noise,
+// which the report gives (delta_chi2_sd); that sd is the responses' scatter of the two chi^2
+// (sum 4 r^2 e^2 / S^4 each, e^2 < S^2), so it lies in (0, 2 sqrt(chi2_best + chi2_other)).
+TEST(Diagnose, ATieWithinTheChi2DifferencesOwnNoiseIsReported) {
+  Mock sim;
+  const scene::Scene s = base();
+  const auto real = both_effects_truth(sim, s);
+  gap::DiagnoseOptions o = untied_fit_options();
+  o.tie_sigmas = 100;  // surely tied: the report then holds the difference and its sd
+  const gap::Diagnosis d = gap::diagnose(real, s, o, sim);
+  ASSERT_EQ(d.report["confounding"].size(), 1u) << d.report["confounding"].dump();
+  const auto& c = d.report["confounding"][0];
+  const double dchi2 = c["delta_chi2"].get<double>(), sd = c["delta_chi2_sd"].get<double>();
+  double chi2_sum = 0;
+  for (const auto& a : d.report["attribution"])
+    if (a["effect"] != "none") chi2_sum += a["chi2"].get<double>();
+  std::printf("noise-aware tie: delta chi2 %.4g, its sd %.4g\n", dchi2, sd);
+  ASSERT_GT(dchi2, 0.0);
+  EXPECT_GT(sd, 0.0);
+  EXPECT_LT(sd, 2 * std::sqrt(chi2_sum));
+  o.tie_sigmas = 0.99 * dchi2 / sd;  // just short
+  EXPECT_TRUE(gap::diagnose(real, s, o, sim).confounded_with.empty());
+  o.tie_sigmas = 1.01 * dchi2 / sd;  // just beyond
+  const gap::Diagnosis d1 = gap::diagnose(real, s, o, sim);
+  ASSERT_EQ(d1.confounded_with.size(), 1u);
+  EXPECT_EQ(d1.best_effect, d.best_effect);
+  EXPECT_EQ(d1.report["confounding_rule"]["or_within_sd_of_the_difference"].get<double>(), o.tie_sigmas);
+  EXPECT_NE(d1.markdown.find("sd of the difference's own noise"), std::string::npos);
 }
 
 // The confirmation rules on data that two effects explain about equally: "first" stops at the
