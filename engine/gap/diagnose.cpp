@@ -529,7 +529,8 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
       return false;
     };
     const bool best_resimulated = !confirmed.empty();
-    // the variance of a candidate's calibration chi^2 from its response's own noise (tie_sigmas)
+    // the variance of a candidate's calibration chi^2 from its response's own noise (tie_sigmas);
+    // with a Huber misfit (huber_k) the chi^2 form overstates it for points beyond k
     auto chi2_noise_var = [&](const std::vector<double>& m, const std::vector<double>& e) {
       double v = 0;
       for (size_t i = 0; i < N; ++i)
@@ -727,7 +728,9 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
        << (opt.tie_sigmas > 0 ? " or " + g(opt.tie_sigmas) + " sd of the difference's own noise" : std::string()) << "):";
     for (const auto& c : conf_why)
       md << " " << c["effect"].get<std::string>() << " (" << c["reason"].get<std::string>() << ", delta chi^2 "
-         << g(c["delta_chi2"].get<double>()) << ", correlation " << g(c["signature_correlation"].get<double>()) << ")";
+         << g(c["delta_chi2"].get<double>())
+         << (c["delta_chi2_sd"].is_number() ? " (its sd " + g(c["delta_chi2_sd"].get<double>()) + ")" : std::string())
+         << ", correlation " << g(c["signature_correlation"].get<double>()) << ")";
     md << " -- the data cannot tell these apart; measurements that separate them are needed before one is blamed";
   }
   md << ".\n\n## 3. How far does the gap shrink?\n\n";

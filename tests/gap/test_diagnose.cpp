@@ -322,6 +322,7 @@ TEST(Diagnose, ATieWithinTheChi2DifferencesOwnNoiseIsReported) {
   EXPECT_EQ(d1.best_effect, d.best_effect);
   EXPECT_EQ(d1.report["confounding_rule"]["or_within_sd_of_the_difference"].get<double>(), o.tie_sigmas);
   EXPECT_NE(d1.markdown.find("sd of the difference's own noise"), std::string::npos);
+  EXPECT_NE(d1.markdown.find("(its sd "), std::string::npos) << d1.markdown;
 }
 
 // The confirmation rules on data that two effects explain about equally: "first" stops at the
