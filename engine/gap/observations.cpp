@@ -62,6 +62,11 @@ void check_observable_names(const std::vector<std::string>& names, const std::st
       throw InputError(where + ": unknown observable '" + name + "' (known: " + known_observable_names() + ")");
 }
 
+void keep_observables(std::vector<Observation>& items, const std::vector<std::string>& only) {
+  if (only.empty()) return;
+  std::erase_if(items, [&](const Observation& o) { return std::find(only.begin(), only.end(), o.observable) == only.end(); });
+}
+
 std::string Observation::noise_group() const {
   // appended piece by piece: the one-expression form trips GCC 12's false -Wrestrict (PR 105651)
   std::string g = observable;

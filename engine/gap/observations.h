@@ -40,6 +40,9 @@ struct Observation {
   std::string noise_group() const;
 };
 
+// Keeps the items whose observable is in `only` (empty: all), as a rig that measures fewer.
+void keep_observables(std::vector<Observation>& items, const std::vector<std::string>& only);
+
 struct Observations {
   std::string description;
   std::vector<Observation> items;

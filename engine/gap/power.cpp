@@ -25,9 +25,9 @@ struct Group {
 // observables in `only` (empty: all).
 std::map<std::string, Group> groups_of(const std::vector<RunObservables>& runs, const std::vector<std::string>& only) {
   std::map<std::string, Group> out;
-  for (const auto& o : combine_runs(runs, 0.0, false).items)
-    if (only.empty() || std::find(only.begin(), only.end(), o.observable) != only.end())
-      out[o.key()] = {o.value, o.spread, o.n};
+  std::vector<Observation> items = combine_runs(runs, 0.0, false).items;
+  keep_observables(items, only);
+  for (const auto& o : items) out[o.key()] = {o.value, o.spread, o.n};
   return out;
 }
 

@@ -10,7 +10,6 @@
 #include <sstream>
 
 #include "engine/scene/powder.h"
-#include "engine/util/errors.h"
 
 namespace spreadlab::gap {
 
@@ -89,10 +88,7 @@ SelftestResult selftest(const scene::Scene& base, const SelftestOptions& opt, Si
     std::snprintf(what, sizeof what, "trial %d/%d: hidden truth", t + 1, opt.trials);
     const auto runs = sim.run(truth, what);
     Observations real = synthetic_observations(runs, opt.noise_rel, opt.seed * 7919 + t, opt.pool_truth_spread);
-    if (!opt.observables.empty())
-      std::erase_if(real.items, [&](const Observation& o) {
-        return std::find(opt.observables.begin(), opt.observables.end(), o.observable) == opt.observables.end();
-      });
+    keep_observables(real.items, opt.observables);
     DiagnoseOptions d = opt.diagnose;
     d.effects = cands;
     if (opt.gaps.size() >= 2) {

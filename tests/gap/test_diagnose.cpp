@@ -396,12 +396,18 @@ TEST(Diagnose, BadWithholdAndConditionsTheSceneCannotRunAreInputErrors) {
   }
 }
 
-TEST(Selftest, BlindTrialsWithAnAnalyticSimulatorNameTheHiddenEffectAndReuseTheResponses) {
-  Mock sim;
+// The mock self-tests' options: seed 11, the two mock effects, `trials` trials.
+gap::SelftestOptions mock_selftest_options(int trials) {
   gap::SelftestOptions o;
-  o.trials = 4;
+  o.trials = trials;
   o.seed = 11;
   o.diagnose.effects = two();
+  return o;
+}
+
+TEST(Selftest, BlindTrialsWithAnAnalyticSimulatorNameTheHiddenEffectAndReuseTheResponses) {
+  Mock sim;
+  gap::SelftestOptions o = mock_selftest_options(4);
   o.diagnose.grid_points = 3;
   const auto r = gap::selftest(base(), o, sim);
   EXPECT_EQ(r.json["trials"].size(), 4u);
@@ -431,10 +437,7 @@ TEST(Selftest, BlindTrialsWithAnAnalyticSimulatorNameTheHiddenEffectAndReuseTheR
 // fewer), so each trial is calibrated on those alone; an unknown name is refused up front.
 TEST(Selftest, SyntheticDataHoldOnlyTheObservablesNamed) {
   Mock sim;
-  gap::SelftestOptions o;
-  o.trials = 2;
-  o.seed = 11;
-  o.diagnose.effects = two();
+  gap::SelftestOptions o = mock_selftest_options(2);
   o.observables = {"coverage", "jam_frequency_hz"};
   const auto r = gap::selftest(base(), o, sim);
   for (const auto& t : r.json["trials"]) EXPECT_EQ(t.value("n_calibration", 0), 2 * 2) << t.dump();  // 2 observables x 2 gaps
@@ -459,10 +462,7 @@ TEST(Selftest, TheFastTiersRigLeavesOutTheHeapAngleAndTheVelocitiesBehindTheBlad
     EXPECT_NE(name, "ux_under_blade");
   }
   Mock sim;
-  gap::SelftestOptions o;
-  o.trials = 1;
-  o.seed = 11;
-  o.diagnose.effects = two();
+  gap::SelftestOptions o = mock_selftest_options(1);
   o.observables = fast;
   const auto r = gap::selftest(base(), o, sim);
   EXPECT_EQ(r.json["observables"].get<std::vector<std::string>>(), fast);  // the rig is on record
