@@ -634,11 +634,17 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
         p["n"] = p.value("n", 0) + 1;
       }
     sh["by_observable"] = per;
+    // the withheld shrink judged against the withheld data's own noise (stats.h,
+    // judge_withheld_shrink): where they show no gap beyond it, the fraction is noise over noise
     const double fc = sh["calibration"]["fraction"];
     bool over = false;
     if (n_held > 0) {
-      const double fw = sh["withheld"]["fraction"];
-      over = fc >= 0.3 && fw < 0.5 * fc;
+      auto& w = sh["withheld"];
+      const ShrinkVerdict v = judge_withheld_shrink(fc, w["chi2_before"], w["chi2_after"], w["n"]);
+      w["p_before"] = v.p_before;
+      w["p_after"] = v.p_after;
+      w["gap_beyond_noise"] = v.gap_beyond_noise;
+      over = v.over_fitting;
     }
     sh["over_fitting"] = over;
   } else {
@@ -742,7 +748,16 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
            << g(sh[part]["rms_z_before"]) << " | " << g(sh[part]["rms_z_after"]) << " | "
            << g(100.0 * sh[part]["fraction"].get<double>()) << " % |\n";
     md << "\n" << (sh["resimulated"] ? "Re-simulated" : "From the interpolated response") << " at the fitted strength.";
-    if (sh["over_fitting"]) md << " **Over-fitting**: the withheld gap shrinks far less than the calibration gap.";
+    const bool held_gap = !sh["withheld"].is_null() && sh["withheld"]["gap_beyond_noise"].get<bool>();
+    if (!sh["withheld"].is_null() && !held_gap)
+      md << " The withheld data show no gap beyond their noise (chi^2 before " << g(sh["withheld"]["chi2_before"])
+         << " over " << sh["withheld"]["n"].get<int>() << " points, p = " << g(sh["withheld"]["p_before"])
+         << "): their shrink fraction is noise over noise and says nothing about the fit; what they do test is that the "
+            "fit opens no gap there (after: p = "
+         << g(sh["withheld"]["p_after"]) << ").";
+    if (sh["over_fitting"])
+      md << (held_gap ? " **Over-fitting**: the withheld gap shrinks far less than the calibration gap."
+                      : " **Over-fitting**: the fit opens a gap beyond noise in withheld data that showed none.");
     md << "\n";
   } else {
     md << (tried.empty() ? "No candidate lowers the BIC below the baseline: the gap is not explained by the candidates tried.\n"

@@ -63,7 +63,10 @@ SelftestResult selftest(const scene::Scene& base, const SelftestOptions& opt, Si
   // counts a truth among the effects reported as not distinguished, as the rule says)
   int named_alone = 0;
   double set_sizes = 0;
-  std::vector<double> shrinks, rel_errors;
+  // shrinks_beyond_noise: the trials whose withheld data showed a gap beyond their noise (only
+  // there can a fit shrink one; elsewhere the fraction is noise over noise), a second figure
+  // beside the median over every trial that blamed an effect
+  std::vector<double> shrinks, shrinks_beyond_noise, rel_errors;
   std::ostringstream md;
   // "baseline chi2": the calibration misfit of the model without the hidden effect over its n
   // points; near n, the effect hid inside the noise and "none" is what the data support
@@ -108,9 +111,14 @@ SelftestResult selftest(const scene::Scene& base, const SelftestOptions& opt, Si
     if (!confusion.contains(e->name)) confusion[e->name] = nlohmann::json::object();
     confusion[e->name][dg.best_effect] = confusion[e->name].value(dg.best_effect, 0) + 1;
     double shrink = std::nan("");
+    std::optional<bool> held_gap;  // the withheld data's gap beyond their noise (stats.h)
     const auto& sh = dg.report["shrink"];
-    if (sh.contains("withheld") && sh["withheld"].is_object()) shrink = sh["withheld"]["fraction"];
+    if (sh.contains("withheld") && sh["withheld"].is_object()) {
+      shrink = sh["withheld"]["fraction"];
+      held_gap = sh["withheld"].value("gap_beyond_noise", true);
+    }
     if (std::isfinite(shrink)) shrinks.push_back(shrink);
+    if (std::isfinite(shrink) && held_gap && *held_gap) shrinks_beyond_noise.push_back(shrink);
     nlohmann::json tr = {{"hidden_effect", e->name}, {"hidden_strength", s}, {"best_effect", dg.best_effect},
                          {"named_correctly", ok}, {"confounded_with", dg.confounded_with}};
     if (dg.best_effect == e->name) {
@@ -122,6 +130,8 @@ SelftestResult selftest(const scene::Scene& base, const SelftestOptions& opt, Si
       rel_errors.push_back(std::abs(err));
     }
     tr["withheld_shrink"] = std::isfinite(shrink) ? nlohmann::json(shrink) : nlohmann::json(nullptr);
+    tr["withheld_gap_beyond_noise"] = held_gap ? nlohmann::json(*held_gap) : nlohmann::json(nullptr);
+    if (held_gap) tr["withheld_p_before"] = sh["withheld"]["p_before"];
     // how visible the hidden effect was: the baseline's calibration misfit and its point count
     // (about n when the effect moves nothing beyond the noise: "none" is then the right answer)
     for (const auto& a : dg.report["attribution"])
@@ -148,7 +158,10 @@ SelftestResult selftest(const scene::Scene& base, const SelftestOptions& opt, Si
                   s, b_chi2, n_cal, detectable ? (*detectable ? "yes" : "no") : "-", dg.best_effect.c_str(), ok ? " (yes)" : " (no)", dg.best_strength,
                   dg.report.contains("best_strength_ci") ? dg.report["best_strength_ci"].dump().c_str() : "-",
                   nlohmann::json(dg.confounded_with).dump().c_str(),
-                  std::isfinite(shrink) ? (std::to_string(static_cast<int>(std::round(100 * shrink))) + " %").c_str() : "-");
+                  std::isfinite(shrink) ? (std::to_string(static_cast<int>(std::round(100 * shrink))) + " %" +
+                                           (held_gap && !*held_gap ? " (no withheld gap beyond noise)" : ""))
+                                              .c_str()
+                                        : "-");
     md << line;
     std::fprintf(stderr, "gap selftest: trial %d/%d: hidden %s=%.4g -> %s (%s)\n", t + 1, opt.trials, e->name.c_str(), s,
                  dg.best_effect.c_str(), ok ? "named" : "missed");
@@ -165,6 +178,9 @@ SelftestResult selftest(const scene::Scene& base, const SelftestOptions& opt, Si
   r.json["n_detectable"] = n_detectable;
   r.json["named_detectable"] = named_detectable;
   r.json["median_withheld_shrink"] = shrinks.empty() ? nlohmann::json(nullptr) : nlohmann::json(median(shrinks));
+  r.json["n_withheld_gap_beyond_noise"] = static_cast<int>(shrinks_beyond_noise.size());
+  r.json["median_withheld_shrink_beyond_noise"] =
+      shrinks_beyond_noise.empty() ? nlohmann::json(nullptr) : nlohmann::json(median(shrinks_beyond_noise));
   r.json["median_abs_strength_error"] = rel_errors.empty() ? nlohmann::json(nullptr) : nlohmann::json(median(rel_errors));
   r.json["simulations_run"] = sim.runs_done();
   r.json["wall_seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
@@ -173,7 +189,13 @@ SelftestResult selftest(const scene::Scene& base, const SelftestOptions& opt, Si
        << n_detectable << " whose hidden effect was beyond the detection limit of its data; " << named_alone
        << " named alone, with no effect reported as not distinguished from it; blamed set "
        << (opt.trials > 0 ? set_sizes / opt.trials : 0.0) << " effects on average); median withheld shrink "
-       << (shrinks.empty() ? std::string("-") : std::to_string(median(shrinks))) << "; " << sim.runs_done()
+       << (shrinks.empty() ? std::string("-") : std::to_string(median(shrinks))) << " over the " << shrinks.size()
+       << " trials that blamed an effect, "
+       << (shrinks_beyond_noise.empty() ? std::string("-") : std::to_string(median(shrinks_beyond_noise)))
+       << " over the " << shrinks_beyond_noise.size()
+       << " of them whose withheld data showed a gap beyond their noise (p <= 0.05; elsewhere no fit has a gap to "
+          "shrink); "
+       << sim.runs_done()
        << " simulations run.\n\n";
   if (!opt.observables.empty()) {
     head << "The synthetic data hold only:";

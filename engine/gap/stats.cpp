@@ -125,6 +125,20 @@ double chi2_p_value(double chi2, int k) {
   return 0.5 * std::erfc(z / std::sqrt(2.0));
 }
 
+ShrinkVerdict judge_withheld_shrink(double fc, double before, double after, int n) {
+  ShrinkVerdict v;
+  v.p_before = chi2_p_value(before, n);
+  v.p_after = chi2_p_value(after, n);
+  v.gap_beyond_noise = n > 0 && v.p_before <= 0.05;
+  if (v.gap_beyond_noise) {
+    const double fw = before > 0 ? 1.0 - after / before : 0.0;
+    v.over_fitting = fc >= 0.3 && fw < 0.5 * fc;
+  } else {
+    v.over_fitting = n > 0 && v.p_after <= 0.05 && after > before;
+  }
+  return v;
+}
+
 double detectable_signal2(int n, double power) {
   // the normal quantile of `power` by bisection of Phi(x) = 0.5 erfc(-x / sqrt 2)
   double lo = -10, hi = 10;

@@ -52,6 +52,22 @@ double bic(double chi2, int k_params, int n_points);
 // 0.01 for k >= 3). 1 for chi2 <= 0 or k <= 0.
 double chi2_p_value(double chi2, int k);
 
+// The verdict on one shrink (chi^2 before -> after over n points of the withheld data, given the
+// calibration shrink fraction). A gap is "beyond noise" where noise alone gives a chi^2 this
+// large with p <= 0.05 (chi2_p_value). Where the withheld data show no gap beyond their noise,
+// no fit can shrink them: (before - after) / before is then noise over noise (with n = 14
+// points chi^2 scatters by sqrt(2 n) = 5.3 around n), so the fraction says nothing about the
+// fit and is not scored; such a fit over-fits only if it opens a gap the data do not show
+// (after beyond noise, and above before). Where the withheld gap is beyond noise, a fit
+// over-fits when the calibration gap shrinks by >= 30 % but the withheld one by less than half
+// as much (the rule of gap-diagnosis.md, unchanged).
+struct ShrinkVerdict {
+  double p_before = 1, p_after = 1;
+  bool gap_beyond_noise = false;  // the withheld chi^2 before, p <= 0.05
+  bool over_fitting = false;
+};
+ShrinkVerdict judge_withheld_shrink(double calibration_fraction, double chi2_before, double chi2_after, int n);
+
 // Detection limits. Data made with an effect at strength s differ from the baseline model by
 // d_i = m_i(s) - m0_i; in units of sigma_i = sqrt(sigma_real_i^2 + e0_i^2) the signal is
 // S = sum d_i^2. Blaming the effect needs its BIC to beat the baseline's: a chi^2 drop of

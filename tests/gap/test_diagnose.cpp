@@ -374,6 +374,30 @@ TEST(Diagnose, WithheldConditionsAreEvaluatedAndOverFittingIsFlagged) {
   EXPECT_EQ(d.best_effect, "cohesion");
   EXPECT_GT(d.report["n_withheld"].get<int>(), 0);
   EXPECT_TRUE(d.report["shrink"]["over_fitting"].get<bool>());
+  EXPECT_TRUE(d.report["shrink"]["withheld"]["gap_beyond_noise"].get<bool>());
+}
+
+// Withheld data that agree with the baseline within their noise have no gap to shrink: the
+// report says so, and a fit that predicts a change there (cohesion fitted at 1.5 D moves every
+// observable at 2.5 D) is over-fitting because it opens a gap, not because a shrink was small.
+TEST(Diagnose, WithheldDataWithinTheirNoiseAreSaidToShowNoGapAndAFitThatOpensOneOverFits) {
+  Mock sim;
+  const scene::Scene s = base();
+  auto real = truth(sim, gap::with_effect(s, *gap::find_effect("cohesion"), 4.0), {1.5});
+  const auto quiet = truth(sim, s, {2.5});
+  real.items.insert(real.items.end(), quiet.items.begin(), quiet.items.end());
+  gap::DiagnoseOptions o;
+  o.effects = gap::parse_effect_list("cohesion");
+  o.withhold = "gap_over_D=2.5";
+  const gap::Diagnosis d = gap::diagnose(real, s, o, sim);
+  ASSERT_EQ(d.best_effect, "cohesion");
+  const auto& w = d.report["shrink"]["withheld"];
+  EXPECT_FALSE(w["gap_beyond_noise"].get<bool>()) << w.dump();
+  EXPECT_GT(w["p_before"].get<double>(), 0.05);
+  EXPECT_LT(w["p_after"].get<double>(), 0.05);
+  EXPECT_TRUE(d.report["shrink"]["over_fitting"].get<bool>());
+  EXPECT_NE(d.markdown.find("no gap beyond their noise"), std::string::npos);
+  EXPECT_NE(d.markdown.find("opens a gap beyond noise"), std::string::npos);
 }
 
 TEST(Diagnose, BadWithholdAndConditionsTheSceneCannotRunAreInputErrors) {
@@ -417,10 +441,18 @@ TEST(Selftest, BlindTrialsWithAnAnalyticSimulatorNameTheHiddenEffectAndReuseTheR
     for (auto jt = it.value().begin(); jt != it.value().end(); ++jt) total += jt.value().get<int>();
   EXPECT_EQ(total, 4);
   EXPECT_GT(r.json["median_withheld_shrink"].get<double>(), 0.5);
+  // the second median: over the trials whose withheld data showed a gap beyond their noise
+  int beyond = 0;
+  for (const auto& t : r.json["trials"]) beyond += t["withheld_gap_beyond_noise"].is_boolean() && t["withheld_gap_beyond_noise"].get<bool>() && t["withheld_shrink"].is_number();
+  EXPECT_EQ(r.json["n_withheld_gap_beyond_noise"].get<int>(), beyond);
+  if (beyond > 0) {
+    EXPECT_TRUE(r.json["median_withheld_shrink_beyond_noise"].is_number());
+  }
   for (const auto& t : r.json["trials"]) {
     EXPECT_TRUE(t.contains("hidden_effect"));
     EXPECT_TRUE(t.contains("hidden_strength"));
     EXPECT_TRUE(t.contains("withheld_shrink"));
+    EXPECT_TRUE(t.contains("withheld_gap_beyond_noise"));
     // how visible the hidden effect was: the baseline's calibration misfit over its points
     EXPECT_GT(t.value("baseline_chi2_calibration", -1.0), 0.0);
     EXPECT_GT(t.value("n_calibration", 0), 0);

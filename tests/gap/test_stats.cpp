@@ -153,6 +153,29 @@ TEST(Stats, Chi2PValueMatchesTabulatedQuantiles) {
   EXPECT_EQ(chi2_p_value(5.0, 0), 1.0);
 }
 
+// The withheld shrink is scored only where the withheld data show a gap beyond their noise
+// (chi^2 0.95 quantile at 14 points: 23.685); without one, a fit over-fits only by opening one.
+TEST(Stats, AWithheldShrinkIsJudgedOnlyWhereTheWithheldGapIsBeyondNoise) {
+  // within noise: 10.8 -> 9.2 is 15 % against a calibration shrink of 50 %, which the plain rule
+  // would call over-fitting; nothing was there to shrink
+  const ShrinkVerdict quiet = judge_withheld_shrink(0.5, 10.8, 9.2, 14);
+  EXPECT_FALSE(quiet.gap_beyond_noise);
+  EXPECT_FALSE(quiet.over_fitting);
+  EXPECT_DOUBLE_EQ(quiet.p_before, chi2_p_value(10.8, 14));
+  EXPECT_DOUBLE_EQ(quiet.p_after, chi2_p_value(9.2, 14));
+  EXPECT_FALSE(judge_withheld_shrink(0.5, 23.0, 23.5, 14).gap_beyond_noise);  // just inside the quantile
+  EXPECT_FALSE(judge_withheld_shrink(0.5, 23.0, 23.5, 14).over_fitting);      // after within noise too
+  EXPECT_TRUE(judge_withheld_shrink(0.5, 24.5, 10.0, 14).gap_beyond_noise);   // just beyond it
+  // within noise before, a gap after: the fit predicts a change the data do not show
+  EXPECT_TRUE(judge_withheld_shrink(0.5, 12.0, 40.0, 14).over_fitting);
+  EXPECT_FALSE(judge_withheld_shrink(0.5, 30.0, 25.0, 40).over_fitting);  // both within noise at 40 points
+  // beyond noise: the plain rule (withheld fraction below half the calibration's, which is >= 30 %)
+  EXPECT_FALSE(judge_withheld_shrink(0.6, 55.3, 11.7, 14).over_fitting);  // 79 % against 60 %
+  EXPECT_TRUE(judge_withheld_shrink(0.6, 38.3, 31.4, 14).over_fitting);   // 18 % against 60 %
+  EXPECT_FALSE(judge_withheld_shrink(0.2, 38.3, 31.4, 14).over_fitting);  // the calibration shrink too small to judge
+  EXPECT_FALSE(judge_withheld_shrink(0.5, 0.0, 0.0, 0).gap_beyond_noise);  // nothing withheld
+}
+
 // The detection threshold: its closed form, and by Monte Carlo that data with exactly that
 // signal beat the baseline's BIC by the 1-parameter penalty in 80 % of draws.
 TEST(Stats, DetectableSignalGivesTheStatedPower) {
