@@ -59,11 +59,13 @@ PatchResult analyse_patches(const Layer& layer, const PatchParams& p) {
 
   const size_t nbins = static_cast<size_t>(r.nx) * r.ny;
   r.bin_volume.assign(nbins, 0.0);
+  double z_sum = 0.0;
   for (size_t i = 0; i < layer.size(); ++i) {
     const double u = layer.x[i] / D - r.x_from_over_D;  // x/D from the window start
     if (u < 0.0 || u > L) continue;  // window ends inclusive
     r.deposited_volume_m3 += layer.volume[i];
     ++r.clumps_in_window;
+    z_sum += layer.z[i];
     double yw = std::fmod(layer.y[i] / D, W);
     if (yw < 0.0) yw += W;
     const int k_hi = static_cast<int>(std::floor(u / p.stride_x_over_D));
@@ -79,6 +81,7 @@ PatchResult analyse_patches(const Layer& layer, const PatchParams& p) {
     }
   }
 
+  r.mean_height_over_D = r.clumps_in_window > 0 ? z_sum / r.clumps_in_window / D : std::nan("");
   const double bin_area = p.dx_over_D * D * p.dy_over_D * D;
   const double crit_denom = bin_area * (p.gap_over_D - p.critical_gap_over_D) * D;
   const double solid_denom = bin_area * p.gap_over_D * D;
@@ -161,6 +164,7 @@ nlohmann::json patches_json(const PatchResult& r) {
   j["solid_fraction_std"] = r.solid_fraction_std;
   j["deposited_volume_m3"] = r.deposited_volume_m3;
   j["clumps_in_window"] = r.clumps_in_window;
+  if (std::isfinite(r.mean_height_over_D)) j["mean_height_over_D"] = r.mean_height_over_D;
   return j;
 }
 

@@ -12,7 +12,8 @@
 // of the window are counted (flagged touches_window_end: their true length may be longer).
 // Frequency = N / t per length, t the spreading time of the window (default L / 0.08 m/s).
 // A9: solid fraction per bin = sum(V) / (dx dy delta), mean and standard deviation over all
-// bins; coverage = fraction of non-empty bins.
+// bins; coverage = fraction of non-empty bins; mean height = mean z / D of the clumps whose
+// centres lie in the window (z above the base tops, layer_csv.h).
 #pragma once
 #include <map>
 #include <optional>
@@ -61,6 +62,10 @@ struct PatchResult {
   double coverage = 0.0, solid_fraction_mean = 0.0, solid_fraction_std = 0.0;
   double deposited_volume_m3 = 0.0;  // clumps with centres in the window
   int clumps_in_window = 0;
+  // A9: the mean height of those clumps' centres above the base's tops, over D (NaN when the
+  // window holds none). Cohesion stacks the deposit into loose clusters that stand higher, where
+  // rolling resistance leaves fewer clumps lying lower (docs/gap-diagnosis.md, session 17)
+  double mean_height_over_D = 0.0;
 
   double bin_x_start_over_D(int k) const { return x_from_over_D + k * params.stride_x_over_D; }
   double bin_y_start_over_D(int j) const { return j * stride_y_over_D; }

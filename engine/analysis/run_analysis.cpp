@@ -1,5 +1,6 @@
 #include "engine/analysis/run_analysis.h"
 
+#include <cmath>
 #include <filesystem>
 #include <optional>
 
@@ -133,6 +134,7 @@ OutputSet analyse_run(const std::string& dir) {
                        {"note", "the fit V = a (delta - delta_c) needs runs at several gaps (sweep)"}};
     s["A9_layer_quality"] = {{"solid_fraction_mean", pr.solid_fraction_mean},
                              {"solid_fraction_std", pr.solid_fraction_std}, {"coverage", pr.coverage}};
+    if (std::isfinite(pr.mean_height_over_D)) s["A9_layer_quality"]["mean_height_over_D"] = pr.mean_height_over_D;
     out.add("patches.json", patches_json(pr).dump(2) + "\n");
     out.add("patches.csv", patches_csv(pr));
     out.add("patch_lengths.csv", patch_lengths_csv(pr));

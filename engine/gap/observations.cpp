@@ -37,6 +37,7 @@ const std::vector<ObservableInfo>& observables() {
       {"ux_before_blade", "-", "A1", "heap", true},
       {"ux_under_blade", "-", "A2", "under_blade", true},
       {"layer_mean_dv_um", "um", "A8", "layer", false},
+      {"layer_mean_height_over_D", "-", "A9", "layer", false},
       {"heap_angle_deg", "deg", "A10", "heap", false},
   };
   return v;
@@ -232,6 +233,7 @@ RunObservables extract_observables(const nlohmann::json& rs, const nlohmann::jso
     r.scalar["deposited_volume_per_area"] = v / ((x1 - x0) * D * W * D);
   if (num(a, {"A9_layer_quality", "solid_fraction_mean"}, v)) r.scalar["layer_solid_fraction"] = v;
   if (num(a, {"A9_layer_quality", "coverage"}, v)) r.scalar["coverage"] = v;
+  if (num(a, {"A9_layer_quality", "mean_height_over_D"}, v)) r.scalar["layer_mean_height_over_D"] = v;
   if (num(a, {"A4_A5_A9_patches", "n_patches"}, v) && T > 0) r.scalar["patch_frequency_hz"] = v / T;
   if (num(a, {"A4_A5_A9_patches", "mean_length_over_D"}, v)) r.scalar["mean_patch_length_over_D"] = v;
   if (const auto* jm = path(a, {"A6_jams"})) {
@@ -270,14 +272,25 @@ RunObservables observe_run_dir(const std::string& dir) {
     throw InputError(sp + ": invalid JSON: " + e.what());
   }
   const std::string ap = dir + "/analysis/summary.json";
-  if (!fs::exists(ap)) {
+  auto analyse = [&] {
     auto out = analysis::analyse_run(dir);
     out.write(dir + "/analysis");
-  }
-  try {
-    a = nlohmann::json::parse(analysis::read_text_file(ap));
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(ap + ": invalid JSON: " + e.what());
+  };
+  auto read_analysis = [&] {
+    try {
+      a = nlohmann::json::parse(analysis::read_text_file(ap));
+    } catch (const nlohmann::json::parse_error& e) {
+      throw InputError(ap + ": invalid JSON: " + e.what());
+    }
+  };
+  if (!fs::exists(ap)) analyse();
+  read_analysis();
+  // an analysis older than the layer's mean height (session 17): analysed again from the run's
+  // files (deterministic: the other keys come out as they were)
+  if (a.contains("A9_layer_quality") && !a["A9_layer_quality"].contains("mean_height_over_D") &&
+      a.value("A4_A5_A9_patches", nlohmann::json::object()).value("clumps_in_window", 0) > 0) {
+    analyse();
+    read_analysis();
   }
   double mf = std::nan("");
   if (fs::exists(dir + "/flow.csv")) try {

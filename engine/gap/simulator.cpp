@@ -31,7 +31,8 @@ void apply_fidelity(scene::Scene& s, const std::string& f) {
 }
 
 nlohmann::json to_json(const RunObservables& r) {
-  nlohmann::json j = {{"gap_over_D", r.gap_over_D}, {"speed", r.speed}, {"window_s", r.window_s}, {"scalar", r.scalar}};
+  nlohmann::json j = {{"gap_over_D", r.gap_over_D}, {"speed", r.speed}, {"window_s", r.window_s}, {"scalar", r.scalar},
+                      {"observables_version", kObservablesVersion}};
   nlohmann::json p = nlohmann::json::object();
   for (const auto& [obs, m] : r.profile) {
     nlohmann::json a = nlohmann::json::array();
@@ -86,7 +87,9 @@ std::vector<RunObservables> EngineSimulator::run(const std::vector<scene::Scene>
     const std::string f = entry_dir(scenes[i]) + "/observables.json";
     if (fs::exists(f)) {
       const auto j = nlohmann::json::parse(analysis::read_text_file(f));
-      if (!j.contains("window_s") && fs::exists(entry_dir(scenes[i]) + "/run/summary.json")) {
+      // an older entry (no window, or an older vocabulary): extracted again from its run
+      const bool old = !j.contains("window_s") || j.value("observables_version", 1) < kObservablesVersion;
+      if (old && fs::exists(entry_dir(scenes[i]) + "/run/summary.json")) {
         out[i] = observe_run_dir(entry_dir(scenes[i]) + "/run");  // an older entry: re-extract
         write_file_atomic(f, to_json(out[i]).dump(1) + "\n");
       } else {

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <functional>
 
 #include "engine/analysis/patches.h"
@@ -186,4 +187,27 @@ TEST(Patches, DefaultWindowIsTheClumpsXRange) {
   EXPECT_DOUBLE_EQ(r.x_from_over_D, 0.25);
   EXPECT_DOUBLE_EQ(r.x_to_over_D, 39.75);
   EXPECT_EQ(r.nx, 38);
+}
+
+// A9's mean height: the mean z / D of the clumps whose centres lie in the window (z above the
+// base tops); none in the window: NaN, and patches_json leaves the key out.
+TEST(Patches, MeanHeightIsTheMeanCentreHeightOfTheWindowsClumpsOverD) {
+  Layer l;
+  l.x = {1.0, 3.0, 5.0, 45.0};  // the last beyond the window [0, 40]
+  l.y = {1.0, 2.0, 3.0, 4.0};
+  l.z = {0.4, 0.6, 1.4, 9.0};
+  l.volume = {0.1, 0.1, 0.1, 0.1};
+  PatchParams p = params();
+  p.D = 2.0;  // heights over D: z / 2; the window in D: x in [0, 80] m would take the last too
+  p.x_to_over_D = 20.0;
+  const PatchResult r = analyse_patches(l, p);
+  EXPECT_EQ(r.clumps_in_window, 3);
+  EXPECT_NEAR(r.mean_height_over_D, (0.4 + 0.6 + 1.4) / 3 / 2.0, 1e-15);
+  EXPECT_NEAR(patches_json(r)["mean_height_over_D"].get<double>(), r.mean_height_over_D, 0);
+  Layer none = l;
+  none.x = {45.0, 46.0, 47.0, 48.0};
+  const PatchResult e = analyse_patches(none, p);
+  EXPECT_EQ(e.clumps_in_window, 0);
+  EXPECT_TRUE(std::isnan(e.mean_height_over_D));
+  EXPECT_FALSE(patches_json(e).contains("mean_height_over_D"));
 }

@@ -2,8 +2,10 @@
 // unknown observables list the known ones; round trip; means and spreads over replicates.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 
+#include "engine/analysis/csv.h"
 #include "engine/gap/observations.h"
 #include "engine/util/atomic_file.h"
 #include "engine/util/errors.h"
@@ -143,4 +145,40 @@ TEST(Observations, PooledSpreadIsTheRmsOfTheConditionsSpreadsPerObservable) {
     EXPECT_NEAR(pooled.items[i].sigma, std::sqrt(50.0) / std::sqrt(2.0), 1e-9);
     EXPECT_DOUBLE_EQ(pooled.items[i].value, own.items[i].value);
   }
+}
+
+// The layer's mean height (A9, session 17): taken from the analysis, and a run analysed before
+// the key existed is analysed again from its files, the other observables unchanged.
+TEST(Observations, TheLayersMeanHeightComesFromA9AndAnOlderAnalysisIsRedone) {
+  namespace fs = std::filesystem;
+  const std::string dir = (fs::temp_directory_path() / "spreadlab_test_mean_height_run").string();
+  fs::remove_all(dir);
+  fs::create_directories(dir + "/analysis");
+  const double D = 4.5e-5;
+  const json summary = {{"D", D}, {"gap_over_D", 2.0}, {"speed", 0.08}, {"width_over_D", 5.0},
+                        {"analysis_window", {{"x_from_over_D", 0.0}, {"x_to_over_D", 8.0}, {"t_start", 0.0}, {"t_end", 0.0045}}}};
+  write_file_atomic(dir + "/summary.json", summary.dump());
+  // three clumps in the window (heights 0.4, 0.5, 0.9 D), one beyond it
+  std::string csv = "x,y,z,volume\n";
+  const double xs[4] = {1, 3, 5, 12}, zs[4] = {0.4, 0.5, 0.9, 3.0};
+  for (int i = 0; i < 4; ++i) {
+    char b[160];
+    std::snprintf(b, sizeof b, "%.9g,%.9g,%.9g,%.9g\n", xs[i] * D, 1.0 * D, zs[i] * D, 3e-14);
+    csv += b;
+  }
+  write_file_atomic(dir + "/layer.csv", csv);
+  const gap::RunObservables fresh = gap::observe_run_dir(dir);
+  ASSERT_TRUE(fresh.scalar.count("layer_mean_height_over_D"));
+  EXPECT_NEAR(fresh.scalar.at("layer_mean_height_over_D"), (0.4 + 0.5 + 0.9) / 3, 1e-9);
+  // an older analysis: A9 without the key
+  json a = json::parse(analysis::read_text_file(dir + "/analysis/summary.json"));
+  a["A9_layer_quality"].erase("mean_height_over_D");
+  write_file_atomic(dir + "/analysis/summary.json", a.dump());
+  EXPECT_FALSE(gap::extract_observables(summary, a, 0.0, "old").scalar.count("layer_mean_height_over_D"));
+  const gap::RunObservables redone = gap::observe_run_dir(dir);
+  ASSERT_TRUE(redone.scalar.count("layer_mean_height_over_D"));
+  EXPECT_EQ(redone.scalar.at("layer_mean_height_over_D"), fresh.scalar.at("layer_mean_height_over_D"));
+  EXPECT_EQ(redone.scalar, fresh.scalar);
+  EXPECT_TRUE(json::parse(analysis::read_text_file(dir + "/analysis/summary.json"))["A9_layer_quality"].contains("mean_height_over_D"));
+  fs::remove_all(dir);
 }
