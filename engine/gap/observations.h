@@ -67,17 +67,18 @@ struct RunObservables {
 };
 RunObservables extract_observables(const nlohmann::json& run_summary, const nlohmann::json& analysis,
                                    double mass_flow_rate, const std::string& name);
-// Reads RUNDIR (runs `analyze` first when RUNDIR/analysis/summary.json is missing).
+// Reads RUNDIR (runs `analyze` first when RUNDIR/analysis/summary.json is missing, or again when
+// it predates A9's mean height and the window holds clumps).
 RunObservables observe_run_dir(const std::string& run_dir);
 // Profile positions written by `gap observe` (before: H/D; under: l/D).
 const std::vector<double>& profile_points(const std::string& observable);
 
-// The resolution floor of an observable's standard deviation: frequencies from counts N in a
-// window T: sqrt(max(N, 1)) / T (Poisson, at least one event); lengths in whole bins; 0 else.
 // The version of what observe_run_dir extracts from a run: a cached entry of an older one is
 // extracted again from its run directory (simulator.cpp). 2 (session 17): the layer's mean height.
 inline constexpr int kObservablesVersion = 2;
 
+// The resolution floor of an observable's standard deviation: frequencies from counts N in a
+// window T: sqrt(max(N, 1)) / T (Poisson, at least one event); lengths in whole bins; 0 else.
 double resolution_sd(const std::string& observable, double value, double window_s);
 
 // Mean and spread over replicate runs, grouped by condition (gap, speed): one observation per
