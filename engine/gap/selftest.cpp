@@ -151,7 +151,7 @@ SelftestResult selftest(const scene::Scene& base, const SelftestOptions& opt, Si
     }
     tr["calibration_shrink"] = sh.contains("calibration") ? sh["calibration"]["fraction"] : nlohmann::json(nullptr);
     trials.push_back(tr);
-    char line[512];
+    char line[1024];  // a wide confounded set and the shrink note fit
     const double b_chi2 = tr.value("baseline_chi2_calibration", std::nan(""));
     const int n_cal = tr.value("n_calibration", 0);
     std::snprintf(line, sizeof line, "| %d | %s | %.4g | %.1f / %d | %s | %s%s | %.4g | %s | %s | %s |\n", t + 1, e->name.c_str(),
