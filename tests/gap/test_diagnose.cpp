@@ -359,18 +359,25 @@ TEST(Diagnose, ConfirmationBestBlamesTheLowestReSimulatedMisfitAndFirstStopsAtTh
   EXPECT_THROW(gap::diagnose(real, s, o, sim), InputError);
 }
 
-TEST(Diagnose, WithheldConditionsAreEvaluatedAndOverFittingIsFlagged) {
-  Mock sim;
+// Data made with cohesion x 4 at 1.5 D and by `at_withheld` at 2.5 D, diagnosed with cohesion
+// alone and 2.5 D withheld: the fit comes from 1.5 D and is judged on the other model's data.
+gap::Diagnosis cohesion_fit_judged_at_2_5(Mock& sim, const scene::Scene& at_withheld) {
   const scene::Scene s = base();
-  // the truth differs from every candidate only at the withheld gap: cohesion fits gap 1.5, the
-  // gap-2.5 data come from another model (here: rolling), so the fit does not carry over
   auto real = truth(sim, gap::with_effect(s, *gap::find_effect("cohesion"), 4.0), {1.5});
-  const auto other = truth(sim, gap::with_effect(s, *gap::find_effect("rolling_resistance"), 0.3), {2.5});
-  real.items.insert(real.items.end(), other.items.begin(), other.items.end());
+  const auto held = truth(sim, at_withheld, {2.5});
+  real.items.insert(real.items.end(), held.items.begin(), held.items.end());
   gap::DiagnoseOptions o;
   o.effects = gap::parse_effect_list("cohesion");
   o.withhold = "gap_over_D=2.5";
-  const gap::Diagnosis d = gap::diagnose(real, s, o, sim);
+  return gap::diagnose(real, s, o, sim);
+}
+
+TEST(Diagnose, WithheldConditionsAreEvaluatedAndOverFittingIsFlagged) {
+  Mock sim;
+  // the truth differs from every candidate only at the withheld gap: cohesion fits gap 1.5, the
+  // gap-2.5 data come from another model (here: rolling), so the fit does not carry over
+  const gap::Diagnosis d =
+      cohesion_fit_judged_at_2_5(sim, gap::with_effect(base(), *gap::find_effect("rolling_resistance"), 0.3));
   EXPECT_EQ(d.best_effect, "cohesion");
   EXPECT_GT(d.report["n_withheld"].get<int>(), 0);
   EXPECT_TRUE(d.report["shrink"]["over_fitting"].get<bool>());
@@ -382,14 +389,7 @@ TEST(Diagnose, WithheldConditionsAreEvaluatedAndOverFittingIsFlagged) {
 // observable at 2.5 D) is over-fitting because it opens a gap, not because a shrink was small.
 TEST(Diagnose, WithheldDataWithinTheirNoiseAreSaidToShowNoGapAndAFitThatOpensOneOverFits) {
   Mock sim;
-  const scene::Scene s = base();
-  auto real = truth(sim, gap::with_effect(s, *gap::find_effect("cohesion"), 4.0), {1.5});
-  const auto quiet = truth(sim, s, {2.5});
-  real.items.insert(real.items.end(), quiet.items.begin(), quiet.items.end());
-  gap::DiagnoseOptions o;
-  o.effects = gap::parse_effect_list("cohesion");
-  o.withhold = "gap_over_D=2.5";
-  const gap::Diagnosis d = gap::diagnose(real, s, o, sim);
+  const gap::Diagnosis d = cohesion_fit_judged_at_2_5(sim, base());
   ASSERT_EQ(d.best_effect, "cohesion");
   const auto& w = d.report["shrink"]["withheld"];
   EXPECT_FALSE(w["gap_beyond_noise"].get<bool>()) << w.dump();
@@ -443,7 +443,8 @@ TEST(Selftest, BlindTrialsWithAnAnalyticSimulatorNameTheHiddenEffectAndReuseTheR
   EXPECT_GT(r.json["median_withheld_shrink"].get<double>(), 0.5);
   // the second median: over the trials whose withheld data showed a gap beyond their noise
   int beyond = 0;
-  for (const auto& t : r.json["trials"]) beyond += t["withheld_gap_beyond_noise"].is_boolean() && t["withheld_gap_beyond_noise"].get<bool>() && t["withheld_shrink"].is_number();
+  for (const auto& t : r.json["trials"])
+    beyond += t["withheld_shrink"].is_number() && t["withheld_gap_beyond_noise"] == true;
   EXPECT_EQ(r.json["n_withheld_gap_beyond_noise"].get<int>(), beyond);
   if (beyond > 0) {
     EXPECT_TRUE(r.json["median_withheld_shrink_beyond_noise"].is_number());
