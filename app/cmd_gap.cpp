@@ -48,6 +48,8 @@ struct SimArgs {
   double tie_sigmas = gap::DiagnoseOptions{}.tie_sigmas;
   std::string confirm_rule = gap::DiagnoseOptions{}.confirm_rule;
   std::string noise_from = "all";
+  std::string noise_pool = "10";  // DiagnoseOptions::noise_pool_dof, or "pooled"
+  std::string real_floor = "model";
   long long seed = 1;
   batch::SchedulerArgs sched;
 };
@@ -85,6 +87,21 @@ void add_sim_options(CLI::App* c, SimArgs& a, bool scene_required, bool seed_opt
                   "all: the simulation noise from every replicated simulation, baseline and response grid (default); "
                   "baseline: from the baseline's seeds alone")
         ->check(CLI::IsMember({"all", "baseline"}));
+    c->add_option("--noise-pool", a.noise_pool,
+                  "each condition's simulation variance shrunk toward its pool over the conditions, the pool worth "
+                  "this many degrees of freedom (default 10; 0: each condition's own; pooled: the pool alone)")
+        ->check([](const std::string& v) -> std::string {
+          if (v == "pooled") return "";
+          char* end = nullptr;
+          const double k = std::strtod(v.c_str(), &end);
+          return end != v.c_str() && *end == '\0' && k >= 0 && std::isfinite(k)
+                     ? ""
+                     : "'" + v + "' is neither 'pooled' nor a number of degrees of freedom >= 0";
+        });
+    c->add_option("--real-floor", a.real_floor,
+                  "model: an observation's sigma is at least the model's seed scatter over sqrt(its repeats n) "
+                  "(default); none: the data's sigma as given")
+        ->check(CLI::IsMember({"model", "none"}));
   }
   c->add_option("--jobs", a.jobs, "simulations at a time (default: all cores)")->check(CLI::NonNegativeNumber);
   c->add_option("--threads-per-run", a.threads, "threads of each simulation (default 1)")->check(CLI::PositiveNumber);
@@ -120,6 +137,8 @@ gap::DiagnoseOptions diag_options(const SimArgs& a) {
   d.tie_sigmas = a.tie_sigmas;
   d.confirm_rule = a.confirm_rule;
   d.noise_from_responses = a.noise_from == "all";
+  d.noise_pool_dof = a.noise_pool == "pooled" ? HUGE_VAL : std::strtod(a.noise_pool.c_str(), nullptr);
+  d.real_sampling_floor = a.real_floor == "model";
   d.seed = a.seed;
   return d;
 }

@@ -296,25 +296,31 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
     cands[pd.cand].r.mean[pd.k] = m;
     if (opt.noise_from_responses) add_noise(s_i, n_i);
   }
-  if (opt.pool_noise) {  // one variance per observable (and profile point, speed) over the conditions
-    std::map<std::string, std::pair<double, double>> grp;
-    for (size_t i = 0; i < N; ++i) {
-      auto& p = grp[real.items[i].noise_group()];
-      p.first += ss[i];
-      p.second += dof[i];
-    }
-    for (size_t i = 0; i < N; ++i) {
-      const auto& p = grp[real.items[i].noise_group()];
-      ss[i] = p.first;
-      dof[i] = p.second;
-    }
-  }
+  // each condition's variance shrunk toward the observable's pool over the conditions
+  std::vector<std::string> group(N);
+  for (size_t i = 0; i < N; ++i) group[i] = real.items[i].noise_group();
+  const ShrunkVariance noise = shrunk_variance(group, ss, dof, opt.noise_pool_dof);
   double noise_dof_min = HUGE_VAL;  // the fewest degrees of freedom behind a simulated observation
   for (size_t i = 0; i < N; ++i) {
-    sd[i] = dof[i] > 0 ? std::sqrt(ss[i] / dof[i]) : 0.0;
-    if (valid[i]) noise_dof_min = std::min(noise_dof_min, dof[i]);
+    sd[i] = std::sqrt(noise.var[i]);
+    if (valid[i]) noise_dof_min = std::min(noise_dof_min, noise.dof[i]);
   }
   if (!std::isfinite(noise_dof_min)) noise_dof_min = 0;  // nothing simulated
+  // The real mean's sampling floor: an observation that says it is the mean of n repeats is
+  // known no better than the model's own seed scatter at that condition allows, sd / sqrt(n).
+  // Why: under the hypothesis that the model is right its runs and the real repeats scatter
+  // alike (the two-sample test with a common variance, whose estimate is the model's: tens of
+  // degrees of freedom against the data's n - 1); a spread of 2 repeats has one degree of
+  // freedom and can be 5x small (the worked case: 0.02 for the layer height at 1.5 D, where the
+  // model's seeds scatter by 0.12 at that cohesion), and then one unlucky pair of repeats
+  // decides the attribution. Data without n keep their sigma.
+  int n_floored = 0;
+  if (opt.real_sampling_floor)
+    for (size_t i = 0; i < N; ++i)
+      if (const int n = real.items[i].n; n >= 1 && valid[i] && sd[i] / std::sqrt(n) > sy[i]) {
+        sy[i] = sd[i] / std::sqrt(static_cast<double>(n));
+        ++n_floored;
+      }
   auto err_of = [&](int reps) {
     std::vector<double> e(N);
     for (size_t i = 0; i < N; ++i) e[i] = sd[i] / std::sqrt(static_cast<double>(reps));
@@ -352,9 +358,16 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
                                                        std::to_string(opt.baseline_replicates) + " seeds per condition and each effect strength's " +
                                                        std::to_string(opt.replicates) + ")"
                                                  : "the baseline's " + std::to_string(opt.baseline_replicates) + " seeds per condition") +
-                       (opt.pool_noise ? ", variance pooled over the conditions per observable" : "") +
+                       (std::isinf(opt.noise_pool_dof) ? std::string(", variance pooled over the conditions per observable")
+                        : opt.noise_pool_dof > 0 ? ", each condition's variance shrunk toward the observable's pool over the conditions (worth " +
+                                                       g(opt.noise_pool_dof) + " degrees of freedom)"
+                                                 : std::string(", each condition's own variance")) +
                        ", at least " + g(noise_dof_min) + " degrees of freedom per observation";
   rep["noise_degrees_of_freedom_min"] = noise_dof_min;
+  rep["real_sampling_floor"] =
+      opt.real_sampling_floor ? "sigma_real >= sd / sqrt(n) where the data give their repeats n (" + std::to_string(n_floored) +
+                                    " observations raised)"
+                              : std::string("off");
   rep["attribution_misfit"] = hk > 0 ? "Huber, k = " + g(hk) + " (chi2 fields of attribution and confirmation hold its sum)"
                                      : std::string("chi^2");
 

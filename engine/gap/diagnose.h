@@ -5,9 +5,9 @@
 // chi^2 before/after on calibration and withheld data; over-fitting flagged).
 //
 // Noise model: the baseline runs `baseline_replicates` (>= 2) seeds per condition and each effect
-// strength `replicates`; their within-group spread, pooled, gives each observation's simulation
-// standard deviation, used (divided by sqrt of the number of replicates) as sigma_sim for every
-// model point of that observation.
+// strength `replicates`; their within-group spread, per condition and shrunk toward the pool over
+// the conditions, gives each observation's simulation standard deviation, used (divided by sqrt
+// of the number of replicates) as sigma_sim for every model point of that observation.
 #pragma once
 #include <string>
 #include <vector>
@@ -51,9 +51,20 @@ struct DiagnoseOptions {
   // cached self-tests of seeds 8, 10-14: 51 of 60 named against 48, the blamed set 1.5 effects
   // on average against 1.2, 34 named alone against 37). <= 0: the fixed delta alone.
   double tie_sigmas = 1.0;
-  // The simulation variance of an observable pooled over the conditions (weighted by degrees
-  // of freedom): C (B - 1) degrees of freedom from the baseline instead of B - 1 per point.
-  bool pool_noise = true;
+  // How the simulation variance of an observable is shared over the conditions (stats.h
+  // shrunk_variance): each condition's own, shrunk toward the pool of all conditions (weighted
+  // by degrees of freedom) worth this many degrees of freedom. inf: the pool alone (C (B - 1)
+  // degrees of freedom from the baseline instead of B - 1 per point; before session 18); 0: each
+  // condition's own. 10 since session 18: the scatter follows the gap (the fast tier's layer
+  // height scatters 2.7x more at 1.5 D than at 2.5 D), and one pooled sd over-weighted the
+  // narrow gap in the fit (the worked case blamed rolling resistance); a calibration condition
+  // has ~100 degrees of freedom from the responses and keeps its own, a withheld one has its
+  // baseline's B - 1 and stays near the pool.
+  double noise_pool_dof = 10;
+  // sigma_real of an observation that gives its repeats n is raised to the model's seed
+  // scatter sd / sqrt(n) where smaller (diagnose.cpp: the two-sample reasoning); false: the
+  // data's sigma as given.
+  bool real_sampling_floor = true;
   // The noise also pools the replicates of every response grid point (each effect strength at
   // each calibration condition), weighted by degrees of freedom: ~30x the baseline's degrees of
   // freedom on the fast tier. false: the baseline's seeds alone (before session 10).

@@ -246,4 +246,28 @@ std::vector<double> pooled_sd(const std::vector<std::string>& group, const std::
     if (auto it = var.find(group[i]); it != var.end()) out[i] = std::sqrt(it->second.first / it->second.second);
   return out;
 }
+
+ShrunkVariance shrunk_variance(const std::vector<std::string>& group, const std::vector<double>& ss,
+                               const std::vector<double>& dof, double k) {
+  std::map<std::string, std::pair<double, double>> pool;  // group -> (sum ss, sum dof)
+  for (size_t i = 0; i < ss.size(); ++i) {
+    auto& p = pool[group[i]];
+    p.first += ss[i];
+    p.second += dof[i];
+  }
+  ShrunkVariance out{std::vector<double>(ss.size(), 0.0), std::vector<double>(ss.size(), 0.0)};
+  for (size_t i = 0; i < ss.size(); ++i) {
+    const auto& [S, D] = pool[group[i]];
+    if (D <= 0) continue;  // nothing replicated in the group: no variance
+    const double V = S / D;
+    if (std::isinf(k) || dof[i] <= 0) {
+      out.var[i] = V;
+      out.dof[i] = D;
+    } else {
+      out.var[i] = (ss[i] + k * V) / (dof[i] + k);
+      out.dof[i] = std::min(dof[i] + k, D);
+    }
+  }
+  return out;
+}
 }  // namespace spreadlab::gap

@@ -109,4 +109,19 @@ namespace spreadlab::gap {
 // instead of B - 1: the spread of 3 seeds at one gap alone can be 10x off (found: a layer solid
 // fraction sd of 0.002 at 2.0 D against 0.037 at 1.5 D, which made withheld z of -20).
 std::vector<double> pooled_sd(const std::vector<std::string>& group, const std::vector<double>& sd);
+
+// A variance per condition shrunk toward its group's pool: each item i (one observable at one
+// condition) has a sum of squared deviations ss[i] over dof[i] degrees of freedom; its group
+// (the observable over the conditions) pools V = sum ss / sum dof, and the item gets
+//   var[i] = (ss[i] + k V) / (dof[i] + k),   dof_eff[i] = min(dof[i] + k, sum dof)
+// (the pool as a prior worth k degrees of freedom: a scaled-inverse-chi^2 prior's posterior
+// mean). k = 0: each condition's own (the pool where it has none); k = inf: the pool. Why: the
+// scatter follows the gap (the layer height's sd at 1.5 D is 2.7x its sd at 2.5 D on the fast
+// tier), so one pooled sd over-weights the narrow gap; but a condition with 2 degrees of
+// freedom alone (a withheld gap's baseline) can be 10x off, and the prior keeps it near the pool.
+struct ShrunkVariance {
+  std::vector<double> var, dof;
+};
+ShrunkVariance shrunk_variance(const std::vector<std::string>& group, const std::vector<double>& ss,
+                               const std::vector<double>& dof, double k);
 }  // namespace spreadlab::gap

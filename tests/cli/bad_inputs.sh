@@ -144,6 +144,9 @@ E2 "o_nosigma.json: observations\[0\] \(coverage\): missing \"sigma\"" out "obse
 E2 "o_negsigma.json: observations\[0\] \(coverage\): \"sigma\" is negative" out "observations: negative sigma" -- timeout 60 "$EXE" "${GD[@]}" --real o_negsigma.json
 E2 "o_cannot.json: observations\[0\]: the scene cannot run gap_over_D=60" out "observations: a gap the scene cannot run" -- timeout 60 "$EXE" "${GD[@]}" --real o_cannot.json
 E2 "o_speed.json: observations\[0\] \(coverage\): \"speed\" must be > 0" out "observations: a negative speed" -- timeout 60 "$EXE" "${GD[@]}" --real o_speed.json
+obs coverage 1.5 0.08 ',"sigma":0.1' >o_good.json
+E2 "--noise-pool: 'wide' is neither 'pooled' nor a number of degrees of freedom >= 0" out "gap diagnose: a bad --noise-pool" -- timeout 60 "$EXE" "${GD[@]}" --real o_good.json --noise-pool wide
+E2 "--noise-pool: '-3' is neither 'pooled' nor a number" out "gap diagnose: a negative --noise-pool" -- timeout 60 "$EXE" "${GD[@]}" --real o_good.json --noise-pool -3
 GP=(gap power --scene "$CI" --cache "$WORK/gap-bad-cache" --out out)
 E2 "gap power --strength 'stiffness=abc': 'abc' is not a number" out "gap power: a strength not a number" -- timeout 60 "$EXE" "${GP[@]}" --strength stiffness=abc
 E2 "gap power --strength: unknown effect 'stiff' \(known: rolling_resistance" out "gap power: an unknown effect" -- timeout 60 "$EXE" "${GP[@]}" --strength stiff=3

@@ -217,6 +217,7 @@ TEST(Diagnose, SimulationNoisePoolsEveryReplicatedGroupWeightedByDegreesOfFreedo
   o.withhold = "gap_over_D=2.5";  // the responses run on 1.5 D only
   o.confirm_candidates = 0;
   o.resimulate_shrink = false;
+  o.noise_pool_dof = HUGE_VAL;  // pooled over the conditions first
   const double db = 0.01, de = 0.04;
   KnownSpread sim(db, de);
   auto sim_sigma = [&](const gap::Diagnosis& d) {
@@ -234,12 +235,64 @@ TEST(Diagnose, SimulationNoisePoolsEveryReplicatedGroupWeightedByDegreesOfFreedo
   const gap::Diagnosis d0 = gap::diagnose(real, s, o, sim);
   for (double e : sim_sigma(d0)) EXPECT_NEAR(e, db / std::sqrt(3.0), 1e-12);
   EXPECT_EQ(d0.report["noise_degrees_of_freedom_min"].get<double>(), 4.0);
-  o.pool_noise = false;  // per condition: 1.5 D pools its responses, 2.5 D has the baseline only
+  o.noise_pool_dof = 0;  // per condition: 1.5 D pools its responses, 2.5 D has the baseline only
   o.noise_from_responses = true;
   const gap::Diagnosis d1 = gap::diagnose(real, s, o, sim);  // kept: the loop reads into it
   for (const auto& l : d1.report["localization"])
     EXPECT_NEAR(l["sim_sigma"].get<double>(),
                 (l["gap_over_D"].get<double>() < 2 ? std::sqrt((2 * db * db + 10 * de * de) / 12.0) : db) / std::sqrt(3.0), 1e-12);
+  o.noise_pool_dof = 6;  // each condition's own, shrunk toward the pool worth 6 degrees of freedom
+  const gap::Diagnosis d2 = gap::diagnose(real, s, o, sim);
+  const double V = pooled * pooled;
+  for (const auto& l : d2.report["localization"])
+    EXPECT_NEAR(l["sim_sigma"].get<double>(),
+                std::sqrt(l["gap_over_D"].get<double>() < 2 ? (2 * db * db + 10 * de * de + 6 * V) / 18.0 : (2 * db * db + 6 * V) / 8.0) /
+                    std::sqrt(3.0),
+                1e-12);
+  EXPECT_EQ(d2.report["noise_degrees_of_freedom_min"].get<double>(), 8.0);  // 2.5 D: 2 + 6
+}
+
+// An observation that gives its repeats n is known no better than the model's seed scatter
+// allows: its sigma is raised to sd / sqrt(n) where smaller; one without n keeps its sigma.
+TEST(Diagnose, TheRealMeansSigmaIsAtLeastTheModelsSeedScatterOverTheRootOfItsRepeats) {
+  const scene::Scene s = base();
+  gap::Observations real;
+  for (int n : {0, 2, 400})
+    for (double gp : {1.5, 2.5}) {
+      gap::Observation o;
+      o.observable = n == 0 ? "layer_solid_fraction" : n == 2 ? "coverage" : "patch_frequency_hz";
+      o.gap_over_D = gp;
+      o.speed = 0.08;
+      o.value = 0.5;
+      o.sigma = 0.001;
+      o.n = n;
+      real.items.push_back(o);
+    }
+  gap::DiagnoseOptions o;
+  o.effects = two();
+  o.grid_points = 2;
+  o.replicates = 3;
+  o.withhold = "gap_over_D=2.5";
+  o.confirm_candidates = 0;
+  o.resimulate_shrink = false;
+  o.noise_pool_dof = HUGE_VAL;  // one sd per observable, known in closed form
+  const double d = 0.04;
+  KnownSpread sim(d, d);  // coverage has sd d everywhere; patch_frequency_hz is not simulated
+  auto sigma_of = [](const gap::Diagnosis& dg, const std::string& obs) {
+    std::vector<double> v;
+    for (const auto& l : dg.report["localization"])
+      if (l["observable"] == obs) v.push_back(l["sigma"].get<double>());
+    return v;
+  };
+  const gap::Diagnosis on = gap::diagnose(real, s, o, sim);
+  for (double v : sigma_of(on, "coverage")) EXPECT_NEAR(v, d / std::sqrt(2.0), 1e-12);
+  for (double v : sigma_of(on, "layer_solid_fraction")) EXPECT_EQ(v, 0.001);  // no n: as given
+  EXPECT_EQ(sigma_of(on, "coverage").size(), 2u);
+  EXPECT_NE(on.report["real_sampling_floor"].get<std::string>().find("(2 observations raised)"), std::string::npos);
+  o.real_sampling_floor = false;
+  const gap::Diagnosis off = gap::diagnose(real, s, o, sim);
+  for (double v : sigma_of(off, "coverage")) EXPECT_EQ(v, 0.001);
+  EXPECT_EQ(off.report["real_sampling_floor"], "off");
 }
 
 // The two tie tests' options: two candidates on a fine grid, two seeds, the fits alone decide
