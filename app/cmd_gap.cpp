@@ -49,7 +49,7 @@ struct SimArgs {
   std::string confirm_rule = gap::DiagnoseOptions{}.confirm_rule;
   std::string noise_from = "all";
   std::string noise_pool = "10";  // DiagnoseOptions::noise_pool_dof, or "pooled"
-  std::string real_floor = "model";
+  std::string real_floor = "none";
   long long seed = 1;
   batch::SchedulerArgs sched;
 };
@@ -99,8 +99,8 @@ void add_sim_options(CLI::App* c, SimArgs& a, bool scene_required, bool seed_opt
                      : "'" + v + "' is neither 'pooled' nor a number of degrees of freedom >= 0";
         });
     c->add_option("--real-floor", a.real_floor,
-                  "model: an observation's sigma is at least the model's seed scatter over sqrt(its repeats n) "
-                  "(default); none: the data's sigma as given")
+                  "none: the data's sigma as given (default); model: an observation's sigma is at least the model's "
+                  "seed scatter over sqrt(its repeats n)")
         ->check(CLI::IsMember({"model", "none"}));
   }
   c->add_option("--jobs", a.jobs, "simulations at a time (default: all cores)")->check(CLI::NonNegativeNumber);

@@ -61,10 +61,14 @@ struct DiagnoseOptions {
   // has ~100 degrees of freedom from the responses and keeps its own, a withheld one has its
   // baseline's B - 1 and stays near the pool.
   double noise_pool_dof = 10;
-  // sigma_real of an observation that gives its repeats n is raised to the model's seed
-  // scatter sd / sqrt(n) where smaller (diagnose.cpp: the two-sample reasoning); false: the
-  // data's sigma as given.
-  bool real_sampling_floor = true;
+  // true: sigma_real of an observation that gives its repeats n is raised to the model's seed
+  // scatter sd / sqrt(n) where smaller (diagnose.cpp: the two-sample reasoning). Off by default
+  // (session 18): sd pools every response, and strong effects scatter more than the baseline,
+  // so the floor over-states the real mean's error; on the self-tests of seeds 1, 14, 15 the
+  // silent truths' (stiffness, base friction) calibration chi^2 per point fell from 0.89 (the
+  // data's own sigma: calibrated) to 0.70, fewer withheld gaps were beyond noise (seed 1: 5
+  // against 8), and 24 of 30 were named against 26.
+  bool real_sampling_floor = false;
   // The noise also pools the replicates of every response grid point (each effect strength at
   // each calibration condition), weighted by degrees of freedom: ~30x the baseline's degrees of
   // freedom on the fast tier. false: the baseline's seeds alone (before session 10).

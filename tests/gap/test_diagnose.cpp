@@ -276,6 +276,7 @@ TEST(Diagnose, TheRealMeansSigmaIsAtLeastTheModelsSeedScatterOverTheRootOfItsRep
   o.confirm_candidates = 0;
   o.resimulate_shrink = false;
   o.noise_pool_dof = HUGE_VAL;  // one sd per observable, known in closed form
+  o.real_sampling_floor = true;
   const double d = 0.04;
   KnownSpread sim(d, d);  // coverage has sd d everywhere; patch_frequency_hz is not simulated
   auto sigma_of = [](const gap::Diagnosis& dg, const std::string& obs) {
