@@ -248,6 +248,9 @@ void add_gap(CLI::App& app) {
       ->delimiter(',');
   st->add_option("--truth-replicates", so->truth_replicates, "seeds of each hidden-truth simulation (default 2)")
       ->check(CLI::Range(1, 100));
+  st->add_option("--withheld-truth-replicates", so->withheld_truth_replicates,
+                 "seeds of the hidden truth at the withheld gap (default 0: as --truth-replicates)")
+      ->check(CLI::Range(0, 100));
   st->add_option("--out", *sout, "output folder (selftest.json, selftest.md, trial*/)")->required();
   st->callback([sa, so, sout, shidden, sgaps, sseed, sobs] {
     const scene::Scene s = model_scene(*sa);

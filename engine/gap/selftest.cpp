@@ -84,9 +84,11 @@ SelftestResult selftest(const scene::Scene& base, const SelftestOptions& opt, Si
     // hidden truth: seeds far from the diagnosis's
     std::vector<scene::Scene> truth;
     const scene::Scene hs = with_effect(base, *e, s);
-    for (double gp : opt.gaps)
-      for (int r = 0; r < opt.truth_replicates; ++r)
-        truth.push_back(condition_scene(hs, gp, opt.speed, 100000 + 1000 * t + r));
+    for (size_t k = 0; k < opt.gaps.size(); ++k) {
+      const bool withheld = opt.gaps.size() >= 2 && k + 1 == opt.gaps.size();
+      const int reps = withheld && opt.withheld_truth_replicates > 0 ? opt.withheld_truth_replicates : opt.truth_replicates;
+      for (int r = 0; r < reps; ++r) truth.push_back(condition_scene(hs, opt.gaps[k], opt.speed, 100000 + 1000 * t + r));
+    }
     char what[128];
     std::snprintf(what, sizeof what, "trial %d/%d: hidden truth", t + 1, opt.trials);
     const auto runs = sim.run(truth, what);

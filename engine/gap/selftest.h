@@ -26,6 +26,10 @@ struct SelftestOptions {
   // condition. 3 named more on seed 5 (7 of 10 against 5, the same responses) but not on seed 6
   // (4 of 10), and cold it took 31.5 min (303 simulations) against the 30: 2 stays.
   int truth_replicates = 2;
+  // Seeds of the hidden truth at the withheld condition (the last gap); 0 = truth_replicates.
+  // The withheld data are the test of the prediction: their noise decides whether a withheld
+  // gap can be told from noise at all (stats.h judge_withheld_shrink).
+  int withheld_truth_replicates = 0;
   double noise_rel = 0.03;              // measurement noise: relative sd ...
   // the truth's repeatability pooled over the gaps (combine_runs' pool_spread), as `gap observe
   // --pool-spread` gives a user with few repeats per condition

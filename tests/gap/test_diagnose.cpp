@@ -6,7 +6,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <random>
+#include <set>
 
 #include "engine/gap/diagnose.h"
 #include "engine/gap/selftest.h"
@@ -537,6 +539,28 @@ TEST(Selftest, SyntheticDataHoldOnlyTheObservablesNamed) {
     EXPECT_NE(std::string(e.what()).find("unknown observable 'heap_volume'"), std::string::npos) << e.what();
   }
   EXPECT_EQ(sim.runs_done(), before);
+}
+
+// --withheld-truth-replicates: the hidden truth gets its own number of seeds at the withheld
+// (last) gap, the calibration gaps keep truth_replicates; the first seeds are the same runs.
+TEST(Selftest, TheWithheldGapsTruthCanHaveMoreSeedsThanTheCalibrationGaps) {
+  struct Recording : Mock {
+    std::map<double, std::set<long long>> truth_seeds;  // gap -> seeds of the hidden-truth runs
+    std::vector<gap::RunObservables> run(const std::vector<scene::Scene>& scenes, const std::string& what) override {
+      if (what.find("hidden truth") != std::string::npos)
+        for (const auto& s : scenes) truth_seeds[s.num("blade.gap_over_D")].insert(s.integer("run.seed"));
+      return Mock::run(scenes, what);
+    }
+  };
+  Recording sim;
+  gap::SelftestOptions o = mock_selftest_options(1);
+  o.gaps = {1.5, 2.5, 2.0};
+  o.truth_replicates = 2;
+  o.withheld_truth_replicates = 4;
+  gap::selftest(base(), o, sim);
+  EXPECT_EQ(sim.truth_seeds[1.5], (std::set<long long>{100000, 100001}));
+  EXPECT_EQ(sim.truth_seeds[2.5], (std::set<long long>{100000, 100001}));
+  EXPECT_EQ(sim.truth_seeds[2.0], (std::set<long long>{100000, 100001, 100002, 100003}));
 }
 
 TEST(Selftest, TheFastTiersRigLeavesOutTheHeapAngleAndTheVelocitiesBehindTheBlade) {
