@@ -49,7 +49,7 @@ struct SimArgs {
   std::string confirm_rule = gap::DiagnoseOptions{}.confirm_rule;
   std::string noise_from = "all";
   std::string noise_pool = "10";  // DiagnoseOptions::noise_pool_dof, or "pooled"
-  std::string real_floor = "none";
+  std::string real_floor = gap::DiagnoseOptions{}.real_sampling_floor ? "model" : "none";
   long long seed = 1;
   batch::SchedulerArgs sched;
 };

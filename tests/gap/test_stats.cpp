@@ -141,3 +141,119 @@ TEST(Stats, AShrunkVarianceIsEachConditionsOwnPulledTowardItsPoolByThePriorsDegr
   const auto none = shrunk_variance({"c"}, {0.0}, {0.0}, 4);
   EXPECT_EQ(none.var[0], 0.0);  // nothing replicated: no variance
 }
+
+TEST(Stats, HuberMisfitIsQuadraticInsideKAndLinearOutside) {
+  EXPECT_DOUBLE_EQ(misfit(1.5, 0), 2.25);
+  EXPECT_DOUBLE_EQ(misfit(-7, 0), 49.0);
+  EXPECT_DOUBLE_EQ(misfit(1.5, 2), 2.25);
+  EXPECT_DOUBLE_EQ(misfit(-2, 2), 4.0);    // continuous at |z| = k
+  EXPECT_DOUBLE_EQ(misfit(7, 2), 24.0);    // 2 k |z| - k^2
+  EXPECT_DOUBLE_EQ(misfit(-7, 2), 24.0);
+}
+
+TEST(Stats, HuberFitIsNotPulledByOneHeavyTailedPoint) {
+  // 12 points at s = 0.15, one of them 40 sigma off (a burst in one seed): chi^2 moves the
+  // fitted strength by ~0.02 to chase it, Huber's misfit stays within the noise.
+  int chi2_off = 0, huber_off = 0;
+  for (int t = 0; t < 20; ++t) {
+    Synthetic S = make(0.15, false, 300 + t);
+    S.y[4] += 40 * S.sigma[4];
+    const Fit c = fit_strength(S.r, S.y, S.sigma, S.use, 241, 0);
+    const Fit h = fit_strength(S.r, S.y, S.sigma, S.use, 241, 2.0);
+    chi2_off += std::abs(c.strength - 0.15) > 0.005;
+    huber_off += std::abs(h.strength - 0.15) > 0.005;
+    EXPECT_NEAR(h.strength, 0.15, 0.01) << t;
+  }
+  EXPECT_GE(chi2_off, 15);
+  EXPECT_LE(huber_off, 5);
+}
+
+// The chi^2 tail against tabulated quantiles (Wilson-Hilferty, within 0.003 for k >= 10).
+TEST(Stats, Chi2PValueMatchesTabulatedQuantiles) {
+  EXPECT_NEAR(chi2_p_value(50.998, 36), 0.05, 0.003);
+  EXPECT_NEAR(chi2_p_value(23.269, 36), 0.95, 0.003);
+  EXPECT_NEAR(chi2_p_value(18.307, 10), 0.05, 0.003);
+  EXPECT_NEAR(chi2_p_value(36.0, 36), 0.468, 0.005);
+  EXPECT_EQ(chi2_p_value(0.0, 36), 1.0);
+  EXPECT_EQ(chi2_p_value(5.0, 0), 1.0);
+}
+
+// The withheld shrink is scored only where the withheld data show a gap beyond their noise
+// (chi^2 0.95 quantile at 14 points: 23.685); without one, a fit over-fits only by opening one.
+TEST(Stats, AWithheldShrinkIsJudgedOnlyWhereTheWithheldGapIsBeyondNoise) {
+  // within noise: 10.8 -> 9.2 is 15 % against a calibration shrink of 50 %, which the plain rule
+  // would call over-fitting; nothing was there to shrink
+  const ShrinkVerdict quiet = judge_withheld_shrink(0.5, 10.8, 9.2, 14);
+  EXPECT_FALSE(quiet.gap_beyond_noise);
+  EXPECT_FALSE(quiet.over_fitting);
+  EXPECT_DOUBLE_EQ(quiet.p_before, chi2_p_value(10.8, 14));
+  EXPECT_DOUBLE_EQ(quiet.p_after, chi2_p_value(9.2, 14));
+  EXPECT_FALSE(judge_withheld_shrink(0.5, 23.0, 23.5, 14).gap_beyond_noise);  // just inside the quantile
+  EXPECT_FALSE(judge_withheld_shrink(0.5, 23.0, 23.5, 14).over_fitting);      // after within noise too
+  EXPECT_TRUE(judge_withheld_shrink(0.5, 24.5, 10.0, 14).gap_beyond_noise);   // just beyond it
+  // within noise before, a gap after: the fit predicts a change the data do not show
+  EXPECT_TRUE(judge_withheld_shrink(0.5, 12.0, 40.0, 14).over_fitting);
+  EXPECT_FALSE(judge_withheld_shrink(0.5, 30.0, 25.0, 40).over_fitting);  // both within noise at 40 points
+  // beyond noise: the plain rule (withheld fraction below half the calibration's, which is >= 30 %)
+  EXPECT_FALSE(judge_withheld_shrink(0.6, 55.3, 11.7, 14).over_fitting);  // 79 % against 60 %
+  EXPECT_TRUE(judge_withheld_shrink(0.6, 38.3, 31.4, 14).over_fitting);   // 18 % against 60 %
+  EXPECT_FALSE(judge_withheld_shrink(0.2, 38.3, 31.4, 14).over_fitting);  // the calibration shrink too small to judge
+  EXPECT_FALSE(judge_withheld_shrink(0.5, 0.0, 0.0, 0).gap_beyond_noise);  // nothing withheld
+}
+
+// The detection threshold: its closed form, and by Monte Carlo that data with exactly that
+// signal beat the baseline's BIC by the 1-parameter penalty in 80 % of draws.
+TEST(Stats, DetectableSignalGivesTheStatedPower) {
+  const int n = 36;
+  const double s2 = detectable_signal2(n);
+  const double zp = 0.8416212;
+  const double root = (2 * zp + std::sqrt(4 * zp * zp + 4 * std::log(n))) / 2;
+  EXPECT_NEAR(s2, root * root, 1e-4);
+  EXPECT_GT(detectable_signal2(360), s2);       // more points: a larger BIC penalty
+  EXPECT_GT(detectable_signal2(n, 0.95), s2);  // more power: a larger signal
+  std::mt19937_64 g(5);
+  std::normal_distribution<double> nd(0, 1);
+  const double d = std::sqrt(s2 / n);  // the same shift on every point
+  int hits = 0;
+  const int draws = 20000;
+  for (int k = 0; k < draws; ++k) {
+    double chi0 = 0, chi1 = 0;
+    for (int i = 0; i < n; ++i) {
+      const double eps = nd(g);
+      chi0 += (d + eps) * (d + eps);  // the baseline against data with the effect
+      chi1 += eps * eps;              // the effect's own model
+    }
+    hits += bic(chi1, 1, n) < bic(chi0, 0, n);
+  }
+  EXPECT_NEAR(static_cast<double>(hits) / draws, 0.8, 0.015);
+}
+
+// Limits on a linear response with known noise: S(s) = n b^2 (s - s0)^2 / sigma^2, so the limit
+// is s0 +- sqrt(S* sigma^2 / (n b^2)); the simulation noise is taken out of the signal.
+TEST(Stats, DetectionLimitsOfALinearResponse) {
+  const int n = 12;
+  Response r;
+  for (int k = 0; k <= 4; ++k) {
+    const double s = -1.0 + 0.5 * k;
+    r.strengths.push_back(s);
+    r.mean.push_back(std::vector<double>(n, 10.0 + 2.0 * s));
+    r.err.push_back(std::vector<double>(n, 0.0));
+  }
+  const std::vector<double> m0(n, 10.0), e0(n, 0.0), sigma(n, 0.5);
+  const std::vector<bool> use(n, true);
+  const double s2 = detectable_signal2(n);
+  const double want = std::sqrt(s2 * 0.25 / (n * 4.0));
+  const DetectionLimits d = detection_limits(r, 0.0, m0, e0, sigma, use, s2, 2001);
+  EXPECT_NEAR(d.above, want, 2e-3);
+  EXPECT_NEAR(d.below, -want, 2e-3);
+  // out of reach within the range: NaN
+  const DetectionLimits far = detection_limits(r, 0.0, m0, e0, sigma, use, 1e9);
+  EXPECT_TRUE(std::isnan(far.above) && std::isnan(far.below));
+  // a flat response whose simulated means differ from the baseline by exactly their own noise
+  // carries no signal
+  Response flat = r;
+  for (auto& m : flat.mean) m.assign(n, 10.3);
+  for (auto& e : flat.err) e.assign(n, 0.3);
+  EXPECT_NEAR(expected_signal2(flat, 0.7, m0, e0, sigma, use), 0.0, 1e-9);
+  EXPECT_TRUE(std::isnan(detection_limits(flat, 0.0, m0, e0, sigma, use, s2).above));
+}
