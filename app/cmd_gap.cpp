@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -50,6 +51,7 @@ struct SimArgs {
   std::string noise_from = "all";
   std::string noise_pool = "10";  // DiagnoseOptions::noise_pool_dof, or "pooled"
   std::string real_floor = gap::DiagnoseOptions{}.real_sampling_floor ? "model" : "none";
+  std::string likelihood = gap::DiagnoseOptions{}.student_t ? "student-t" : "normal";
   long long seed = 1;
   batch::SchedulerArgs sched;
 };
@@ -102,6 +104,11 @@ void add_sim_options(CLI::App* c, SimArgs& a, bool scene_required, bool seed_opt
                   "none: the data's sigma as given (default); model: an observation's sigma is at least the model's "
                   "seed scatter over sqrt(its repeats n)")
         ->check(CLI::IsMember({"model", "none"}));
+    c->add_option("--likelihood", a.likelihood,
+                  "normal: rank effects by chi^2 (default); student-t: by Student's t misfit, each point's degrees "
+                  "of freedom from its real sigma's (the observations' sigma_dof) and its simulated sigma's, so a "
+                  "sigma from few repeats counts as the estimate it is")
+        ->check(CLI::IsMember({"normal", "student-t"}));
   }
   c->add_option("--jobs", a.jobs, "simulations at a time (default: all cores)")->check(CLI::NonNegativeNumber);
   c->add_option("--threads-per-run", a.threads, "threads of each simulation (default 1)")->check(CLI::PositiveNumber);
@@ -139,6 +146,12 @@ gap::DiagnoseOptions diag_options(const SimArgs& a) {
   d.noise_from_responses = a.noise_from == "all";
   d.noise_pool_dof = a.noise_pool == "pooled" ? HUGE_VAL : std::strtod(a.noise_pool.c_str(), nullptr);
   d.real_sampling_floor = a.real_floor == "model";
+  d.student_t = a.likelihood == "student-t";
+  if (d.student_t && d.huber_k > 0) {
+    std::ostringstream k;
+    k << a.huber_k;
+    throw InputError("--likelihood student-t and --huber-k " + k.str() + ": two robust misfits at once; choose one");
+  }
   d.seed = a.seed;
   return d;
 }

@@ -3,11 +3,15 @@
 # "real" data made with the pull-off Eq. 4 takes away (cohesion_multiplier 6.3 = 1/0.158) at the
 # fast tier, 2 seeds at gaps 1.5, 2.5 and 2.0 D; the model is the scene as given (multiplier 1);
 # the diagnosis calibrates on 1.5 and 2.5 D and predicts the withheld 2.0 D.
-#   bash scripts/gap_worked_case.sh OUTDIR [SPREADLAB]     (docs/gap-diagnosis.md, "Worked case")
+#   bash scripts/gap_worked_case.sh OUTDIR [SPREADLAB [REPEATS [DIAGNOSE OPTIONS...]]]
+#   (docs/gap-diagnosis.md, "Worked case"; REPEATS: the real seeds per gap, 201...; default 2)
 # The model's runs are cached in $SPREADLAB_CACHE/gap (shared with `gap selftest` on ci.toml).
 set -euo pipefail
 out=${1:?usage: gap_worked_case.sh OUTDIR [SPREADLAB]}
 sl=${2:-spreadlab}
+repeats=${3:-2}
+shift $(( $# < 3 ? $# : 3 ))
+seeds=$(seq 201 $((200 + repeats)))
 here=$(cd "$(dirname "$0")/.." && pwd)
 scene=$here/assets/scenes/ci.toml
 # the fast tier (engine/gap/simulator.cpp apply_fidelity), spelled out for plain `spreadlab run`
@@ -17,7 +21,7 @@ fast=(--set powder.clumps=150 --set run.layer_length_over_D=10 --set run.analysi
 mkdir -p "$out/real"
 runs=()
 for gap in 1.5 2.5 2.0; do
-  for seed in 201 202; do
+  for seed in $seeds; do
     d=$out/real/g${gap}_s$seed
     runs+=("$d")
     [ -f "$d/summary.json" ] && continue
@@ -33,4 +37,4 @@ for d in "${runs[@]}"; do
 done
 "$sl" gap observe "${runs[@]}" --pool-spread --out "$out/obs.json"
 "$sl" gap diagnose --real "$out/obs.json" --scene "$scene" --fidelity fast --jobs 2 \
-  --withhold gap_over_D=2.0 --out "$out/diag"
+  --withhold gap_over_D=2.0 "$@" --out "$out/diag"

@@ -45,21 +45,22 @@ double value_of(const RunObservables& r, const Observation& o) {
   return it == r.scalar.end() ? kNaN : it->second;
 }
 
-// The sum of misfit(z, huber_k) (stats.h) over the finite z where use[i], and their count:
-// chi^2 with k = 0; with k > 0 what the attribution ranks by.
-double loss_over(const std::vector<double>& z, const std::vector<bool>& use, double huber_k, int* n = nullptr) {
+// The sum of the attribution's misfit (stats.h Misfit) over the finite z where use[i] (z from
+// the real sigma sr and the simulated e), and their count: chi^2 for the default Misfit.
+double loss_over(const std::vector<double>& z, const std::vector<double>& sr, const std::vector<double>& e,
+                 const std::vector<bool>& use, const Misfit& misfit, int* n = nullptr) {
   double c = 0;
   int k = 0;
   for (size_t i = 0; i < z.size(); ++i)
     if (use[i] && std::isfinite(z[i])) {
-      c += misfit(z[i], huber_k);
+      c += misfit(i, z[i], sr[i], e[i]);
       ++k;
     }
   if (n) *n = k;
   return c;
 }
 double chi2_over(const std::vector<double>& z, const std::vector<bool>& use, int* n = nullptr) {
-  return loss_over(z, use, 0.0, n);
+  return loss_over(z, z, z, use, Misfit{}, n);
 }
 
 }  // namespace
@@ -342,9 +343,21 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
   for (size_t i = 0; i < N; ++i)
     if (valid[i]) z0R[i] = z_score(y[i], sy[i], m0[i], eR[i]);
   const double chi2_cal0R = chi2_over(z0R, calib), chi2_held0R = chi2_over(z0R, held);
-  // the attribution's misfit sums (equal to the chi^2 above when huber_k = 0)
+  // the attribution's misfit sums (equal to the chi^2 above for the default misfit)
   const double hk = opt.huber_k;
-  const double loss_cal0 = loss_over(z0, calib, hk), loss_cal0R = loss_over(z0R, calib, hk);
+  Misfit mf;
+  mf.huber_k = hk;
+  if (opt.student_t) {
+    mf.dof_real.assign(N, 0.0);
+    mf.dof_sim.assign(N, 0.0);
+    for (size_t i = 0; i < N; ++i) {
+      // a sigma the floor raised is no longer the spread's estimate: exact
+      const bool floored = opt.real_sampling_floor && sy[i] != real.items[i].sigma;
+      mf.dof_real[i] = floored ? 0.0 : real.items[i].sigma_dof;
+      mf.dof_sim[i] = noise.dof[i];
+    }
+  }
+  const double loss_cal0 = loss_over(z0, sy, e0, calib, mf), loss_cal0R = loss_over(z0R, sy, eR, calib, mf);
   if (n_cal == 0) throw InputError("no calibration observation could be simulated (all unavailable or withheld)");
 
   nlohmann::json rep;
@@ -368,8 +381,12 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
       opt.real_sampling_floor ? "sigma_real >= sd / sqrt(n) where the data give their repeats n (" + std::to_string(n_floored) +
                                     " observations raised)"
                               : std::string("off");
-  rep["attribution_misfit"] = hk > 0 ? "Huber, k = " + g(hk) + " (chi2 fields of attribution and confirmation hold its sum)"
-                                     : std::string("chi^2");
+  rep["attribution_misfit"] =
+      opt.student_t ? std::string("Student's t, (nu + 1) ln(1 + z^2 / nu) with nu the Welch-Satterthwaite degrees of freedom of "
+                                  "the real sigma's (sigma_dof) and the simulated sigma's (chi2 fields of attribution and "
+                                  "confirmation hold its sum)")
+      : hk > 0 ? "Huber, k = " + g(hk) + " (chi2 fields of attribution and confirmation hold its sum)"
+               : std::string("chi^2");
 
   // --- localisation
   std::vector<size_t> order;
@@ -430,7 +447,7 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
     std::vector<double> yy = y, ss = sy;
     for (size_t i = 0; i < N; ++i)
       if (!valid[i]) yy[i] = ss[i] = 1;  // masked out below
-    c.fit = fit_strength(c.r, yy, ss, calib, 241, hk);
+    c.fit = fit_strength(c.r, yy, ss, calib, 241, mf);
     c.bic_v = bic(c.fit.chi2, 1, n_cal);
     c.detect = detection_limits(c.r, c.b, m0, e0, ss, calib, detect_s2);
     std::vector<double> mf, ef;
@@ -478,7 +495,7 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
       std::vector<double> z(N, kNaN);
       for (size_t i = 0; i < N; ++i)
         if (valid[i] && std::isfinite(m[i])) z[i] = z_score(y[i], sy[i], m[i], eR[i]);
-      const double c2 = loss_over(z, calib, hk);
+      const double c2 = loss_over(z, sy, eR, calib, mf);
       resim_mean[&c] = m;
       const bool ok = bic(c2, 1, n_cal) < bic(loss_cal0R, 0, n_cal);
       tried.push_back({{"effect", c.e->name}, {"strength", c.fit.strength}, {"chi2_interpolated", c.fit.chi2},

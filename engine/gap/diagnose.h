@@ -87,6 +87,11 @@ struct DiagnoseOptions {
   // > 0: the attribution (strength fit, BIC, confirmation) ranks by Huber's misfit with this k
   // instead of chi^2 (stats.h misfit); localisation and shrink stay plain chi^2.
   double huber_k = 0;
+  // true: the attribution ranks by Student's t misfit (stats.h Misfit) instead of chi^2, each
+  // point's nu from the degrees of freedom behind its real sigma (the observation's sigma_dof)
+  // and its simulated sigma (the noise model's), so that a sigma from few repeats counts as the
+  // estimate it is; localisation and shrink stay plain chi^2.
+  bool student_t = false;
 };
 
 // What the withheld split chose, per observation.

@@ -134,6 +134,8 @@ Observations parse_observations(const nlohmann::json& j, const std::string& name
     }
     if (number("spread", false, ob.spread) && ob.spread < 0)
       throw InputError(where + ": \"spread\" (standard deviation) is negative (" + fmt(ob.spread) + ")");
+    if (number("sigma_dof", false, ob.sigma_dof) && ob.sigma_dof < 0)
+      throw InputError(where + ": \"sigma_dof\" (degrees of freedom) is negative (" + fmt(ob.sigma_dof) + ")");
     if (!seen.insert(ob.key()).second) throw InputError(where + ": duplicate of an earlier point " + ob.key());
     o.items.push_back(ob);
   }
@@ -163,6 +165,7 @@ nlohmann::json to_json(const Observations& o) {
     e["sigma"] = ob.sigma;
     if (ob.n > 0) e["n"] = ob.n;
     if (ob.n > 1) e["spread"] = ob.spread;
+    if (ob.sigma_dof > 0) e["sigma_dof"] = ob.sigma_dof;
     j["observations"].push_back(e);
   }
   return j;
@@ -365,6 +368,7 @@ Observations combine_runs(const std::vector<RunObservables>& runs, double rel_fl
   Observations out;
   std::vector<double> T;
   std::vector<bool> has_spread;  // more than one replicate
+  std::vector<double> dof;       // degrees of freedom of each spread
   for (const auto& k : order) {
     const Acc& a = acc[k];
     Observation o = a.proto;
@@ -380,6 +384,7 @@ Observations combine_runs(const std::vector<RunObservables>& runs, double rel_fl
     out.items.push_back(o);
     T.push_back(a.T);
     has_spread.push_back(n > 1);
+    dof.push_back(n > 1 ? static_cast<double>(n - 1) : 0.0);
   }
   if (pool_spread) {
     std::vector<std::string> grp;
@@ -389,10 +394,13 @@ Observations combine_runs(const std::vector<RunObservables>& runs, double rel_fl
       sd.push_back(has_spread[grp.size() - 1] ? o.spread : std::nan(""));
     }
     sd = pooled_sd(grp, sd);
+    std::map<std::string, double> group_dof;  // the pool's degrees of freedom: every member's own
+    for (size_t i = 0; i < grp.size(); ++i) group_dof[grp[i]] += dof[i];
     for (size_t i = 0; i < sd.size(); ++i)
       if (std::isfinite(sd[i])) {
         out.items[i].spread = sd[i];
         has_spread[i] = true;
+        dof[i] = group_dof[grp[i]];
       }
   }
   for (size_t i = 0; i < out.items.size(); ++i) {
@@ -402,6 +410,8 @@ Observations combine_runs(const std::vector<RunObservables>& runs, double rel_fl
     const double se = has_spread[i] ? o.spread / std::sqrt(n) : 0.1 * std::abs(m);
     o.sigma = std::max({se, resolution_sd(o.observable, m, T[i]) / std::sqrt(n), rel_floor * std::abs(m),
                         abs_floor(o.observable)});
+    // a sigma the spread set carries the spread's degrees of freedom; one a floor set is exact
+    o.sigma_dof = has_spread[i] && o.sigma == se ? dof[i] : 0.0;
   }
   return out;
 }

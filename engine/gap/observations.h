@@ -5,7 +5,8 @@
 //   { "description": "...",
 //     "observations": [ {"observable": "jam_frequency_hz", "gap_over_D": 1.5, "speed": 0.08,
 //                        "at_over_D": 1.5 (profiles only), "value": 61.0, "sigma": 4.0,
-//                        "n": 3 (optional: replicates behind value), "spread": 6.9 (optional: their sd)}, ... ] }
+//                        "n": 3 (optional: replicates behind value), "spread": 6.9 (optional: their sd),
+//                        "sigma_dof": 2 (optional: degrees of freedom of the spread sigma came from)}, ... ] }
 #pragma once
 #include <map>
 #include <optional>
@@ -32,6 +33,10 @@ struct Observation {
   double value = 0, sigma = 0;
   int n = 0;            // replicates behind value (0 = not given)
   double spread = 0;    // their standard deviation (0 = not given)
+  // the degrees of freedom behind sigma where sigma is a spread's estimate (n - 1 for the
+  // repeats' own sd; sum of (n_c - 1) over the conditions of a pooled one); 0 = not given, or
+  // sigma set otherwise (a resolution, a floor): taken as exact. Read by the Student's t misfit.
+  double sigma_dof = 0;
   // "observable@gap=1.5,U=0.08[,at=1.5]": identifies the point across files.
   std::string key() const;
   std::string condition() const;  // "gap=1.5,U=0.08"

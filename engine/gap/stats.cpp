@@ -17,6 +17,24 @@ double misfit(double z, double k) {
   return k > 0 && a > k ? 2 * k * a - k * k : z * z;
 }
 
+double student_t_misfit(double z, double nu) {
+  if (!(nu > 0) || std::isinf(nu)) return z * z;
+  return (nu + 1) * std::log1p(z * z / nu);
+}
+
+double welch_dof(double s1, double nu1, double s2, double nu2) {
+  const double a = s1 * s1, b = s2 * s2;
+  const double ta = nu1 > 0 && std::isfinite(nu1) ? a * a / nu1 : 0.0;
+  const double tb = nu2 > 0 && std::isfinite(nu2) ? b * b / nu2 : 0.0;
+  return ta + tb > 0 ? (a + b) * (a + b) / (ta + tb) : std::numeric_limits<double>::infinity();
+}
+
+double Misfit::operator()(size_t i, double z, double sigma_real, double sigma_sim) const {
+  if (!student_t()) return misfit(z, huber_k);
+  const double nr = i < dof_real.size() ? dof_real[i] : 0.0, ns = i < dof_sim.size() ? dof_sim[i] : 0.0;
+  return student_t_misfit(z, welch_dof(sigma_real, nr, sigma_sim, ns));
+}
+
 void Response::at(double s, std::vector<double>& m, std::vector<double>& e) const {
   const size_t n = mean.empty() ? 0 : mean[0].size();
   m.assign(n, 0.0);
@@ -49,19 +67,19 @@ void Response::at(double s, std::vector<double>& m, std::vector<double>& e) cons
 }
 
 double chi2_at(const Response& r, double s, const std::vector<double>& real, const std::vector<double>& sigma,
-               const std::vector<bool>& use, double huber_k) {
+               const std::vector<bool>& use, const Misfit& misfit) {
   std::vector<double> m, e;
   r.at(s, m, e);
   double c = 0;
   for (size_t i = 0; i < real.size() && i < m.size(); ++i)
     if (use[i]) {
-      c += misfit(z_score(real[i], sigma[i], m[i], e[i]), huber_k);
+      c += misfit(i, z_score(real[i], sigma[i], m[i], e[i]), sigma[i], e[i]);
     }
   return c;
 }
 
 Fit fit_strength(const Response& r, const std::vector<double>& real, const std::vector<double>& sigma,
-                 const std::vector<bool>& use, int n_scan, double huber_k) {
+                 const std::vector<bool>& use, int n_scan, const Misfit& misfit) {
   Fit f;
   if (r.strengths.empty()) return f;
   const double a = r.strengths.front(), b = r.strengths.back();
@@ -72,7 +90,7 @@ Fit fit_strength(const Response& r, const std::vector<double>& real, const std::
   } else {
     for (int k = 0; k < n_scan; ++k) f.scan_s.push_back(to_s(ua + (ub - ua) * k / (n_scan - 1)));
   }
-  for (double s : f.scan_s) f.scan_chi2.push_back(chi2_at(r, s, real, sigma, use, huber_k));
+  for (double s : f.scan_s) f.scan_chi2.push_back(chi2_at(r, s, real, sigma, use, misfit));
   size_t best = static_cast<size_t>(std::min_element(f.scan_chi2.begin(), f.scan_chi2.end()) - f.scan_chi2.begin());
   f.strength = f.scan_s[best];
   f.chi2 = f.scan_chi2[best];
@@ -81,15 +99,15 @@ Fit fit_strength(const Response& r, const std::vector<double>& real, const std::
     double lo = uof(f.scan_s[best > 0 ? best - 1 : 0]), hi = uof(f.scan_s[std::min(best + 1, f.scan_s.size() - 1)]);
     const double g = 0.5 * (std::sqrt(5.0) - 1);
     double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
-    double f1 = chi2_at(r, to_s(x1), real, sigma, use, huber_k), f2 = chi2_at(r, to_s(x2), real, sigma, use, huber_k);
+    double f1 = chi2_at(r, to_s(x1), real, sigma, use, misfit), f2 = chi2_at(r, to_s(x2), real, sigma, use, misfit);
     for (int it = 0; it < 60; ++it) {
       if (f1 < f2) {
-        hi = x2; x2 = x1; f2 = f1; x1 = hi - g * (hi - lo); f1 = chi2_at(r, to_s(x1), real, sigma, use, huber_k);
+        hi = x2; x2 = x1; f2 = f1; x1 = hi - g * (hi - lo); f1 = chi2_at(r, to_s(x1), real, sigma, use, misfit);
       } else {
-        lo = x1; x1 = x2; f1 = f2; x2 = lo + g * (hi - lo); f2 = chi2_at(r, to_s(x2), real, sigma, use, huber_k);
+        lo = x1; x1 = x2; f1 = f2; x2 = lo + g * (hi - lo); f2 = chi2_at(r, to_s(x2), real, sigma, use, misfit);
       }
     }
-    const double u = 0.5 * (lo + hi), c = chi2_at(r, to_s(u), real, sigma, use, huber_k);
+    const double u = 0.5 * (lo + hi), c = chi2_at(r, to_s(u), real, sigma, use, misfit);
     if (c < f.chi2) {
       f.chi2 = c;
       f.strength = to_s(u);

@@ -17,6 +17,35 @@ double z_score(double real, double sigma_real, double sim, double sigma_sim);
 // over thirty points and the fit chases it.
 double misfit(double z, double huber_k);
 
+// Student's t misfit: -2 ln of its density up to a constant, (nu + 1) ln(1 + z^2 / nu), z^2 for
+// nu = inf (or <= 0: no spread estimated). Why: a sigma estimated from a spread with nu degrees
+// of freedom is itself uncertain, and z is then t-distributed, not normal; with 2 repeats at each
+// of 3 gaps (nu = 3) a pair that happens to agree can make sigma 4x small, and z^2 lets that one
+// point decide the attribution (the worked case, session 18). Quadratic near 0 like z^2 ((nu+1)/nu
+// z^2), logarithmic in the tails.
+double student_t_misfit(double z, double nu);
+
+// Welch-Satterthwaite's degrees of freedom of sigma_1^2 + sigma_2^2 whose parts have nu_1 and
+// nu_2 (inf or <= 0: known exactly); inf where both are exact.
+double welch_dof(double sigma1, double nu1, double sigma2, double nu2);
+
+// How the attribution scores one point. Default: z^2 (chi^2). huber_k > 0: Huber's loss.
+// dof_real non-empty: Student's t with the Welch-Satterthwaite degrees of freedom of the point's
+// combined sigma, from dof_real[i] (behind the real sigma; inf or <= 0: exact) and dof_sim[i]
+// (behind the simulated one; empty: exact). Huber and Student's t do not combine (t wins).
+struct Misfit {
+  double huber_k = 0;
+  std::vector<double> dof_real, dof_sim;
+  static Misfit huber(double k) {
+    Misfit m;
+    m.huber_k = k;
+    return m;
+  }
+  bool student_t() const { return !dof_real.empty(); }
+  // the score of point i whose z came from sigma_real and sigma_sim
+  double operator()(size_t i, double z, double sigma_real, double sigma_sim) const;
+};
+
 // The response of one effect: at strengths s[k] (ascending), the simulated mean m[k][i] and
 // its standard error e[k][i] on every observation i. Interpolated piecewise-linearly in s (or
 // in log s), constant beyond the ends.
@@ -37,12 +66,12 @@ struct Fit {
 
 // chi^2 of `real` (with sigma) against the response at s, over the points where use[i].
 double chi2_at(const Response& r, double s, const std::vector<double>& real, const std::vector<double>& sigma,
-               const std::vector<bool>& use, double huber_k = 0);
+               const std::vector<bool>& use, const Misfit& misfit = {});
 // Minimises chi^2 over [strengths.front(), strengths.back()] (a scan of n points then a golden
 // section refinement; discrete: the grid points only).
-// With huber_k > 0 the misfit is Huber's (see misfit) and `chi2` holds its sum.
+// With a Misfit other than chi^2 (Huber's, Student's t) `chi2` holds its sum.
 Fit fit_strength(const Response& r, const std::vector<double>& real, const std::vector<double>& sigma,
-                 const std::vector<bool>& use, int n_scan = 241, double huber_k = 0);
+                 const std::vector<bool>& use, int n_scan = 241, const Misfit& misfit = {});
 
 // BIC = chi^2 + k ln n.
 double bic(double chi2, int k_params, int n_points);

@@ -147,6 +147,10 @@ E2 "o_speed.json: observations\[0\] \(coverage\): \"speed\" must be > 0" out "ob
 obs coverage 1.5 0.08 ',"sigma":0.1' >o_good.json
 E2 "--noise-pool: 'wide' is neither 'pooled' nor a number of degrees of freedom >= 0" out "gap diagnose: a bad --noise-pool" -- timeout 60 "$EXE" "${GD[@]}" --real o_good.json --noise-pool wide
 E2 "--noise-pool: '-3' is neither 'pooled' nor a number" out "gap diagnose: a negative --noise-pool" -- timeout 60 "$EXE" "${GD[@]}" --real o_good.json --noise-pool -3
+E2 "--likelihood: cauchy not in" out "gap diagnose: an unknown --likelihood" -- timeout 60 "$EXE" "${GD[@]}" --real o_good.json --likelihood cauchy
+E2 "--likelihood student-t and --huber-k 2: two robust misfits at once" out "gap diagnose: Student's t and Huber together" -- timeout 60 "$EXE" "${GD[@]}" --real o_good.json --likelihood student-t --huber-k 2
+obs coverage 1.5 0.08 ',"sigma":0.1,"sigma_dof":-2' >o_negdof.json
+E2 "o_negdof.json: observations\[0\] \(coverage\): \"sigma_dof\" \(degrees of freedom\) is negative" out "observations: negative sigma_dof" -- timeout 60 "$EXE" "${GD[@]}" --real o_negdof.json
 GP=(gap power --scene "$CI" --cache "$WORK/gap-bad-cache" --out out)
 E2 "gap power --strength 'stiffness=abc': 'abc' is not a number" out "gap power: a strength not a number" -- timeout 60 "$EXE" "${GP[@]}" --strength stiffness=abc
 E2 "gap power --strength: unknown effect 'stiff' \(known: rolling_resistance" out "gap power: an unknown effect" -- timeout 60 "$EXE" "${GP[@]}" --strength stiff=3

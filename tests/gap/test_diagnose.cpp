@@ -113,6 +113,40 @@ TEST(Diagnose, TwoEffectsOneConditionBlamesCohesionRecoversItsStrengthAndShrinks
   EXPECT_NE(d.markdown.find("Where does the gap lie"), std::string::npos);
 }
 
+// Data made with cohesion x 4 at 2.0 D, one point of which (the mass flow) lies 12 sigma high
+// on a sigma from a spread of 1 degree of freedom (two repeats that happened to agree); rolling
+// resistance raises the mass flow. chi^2 lets that one point pull the fit; Student's t, told
+// the point's sigma_dof, weighs it as the 1-dof estimate it is and names cohesion.
+TEST(Diagnose, StudentTWeighsAFewRepeatSigmaAsTheEstimateItIs) {
+  Mock sim;
+  const scene::Scene s = base();
+  auto real = truth(sim, gap::with_effect(s, *gap::find_effect("cohesion"), 4.0), {2.0});
+  bool found = false;
+  for (auto& ob : real.items) {
+    ob.sigma_dof = 100;  // the other points' sigmas are well known
+    if (ob.observable == "mass_flow_rate") {
+      ob.value += 12 * ob.sigma;
+      ob.sigma_dof = 1;
+      found = true;
+    }
+  }
+  ASSERT_TRUE(found);
+  gap::DiagnoseOptions o;
+  o.effects = two();
+  o.grid_points = 4;
+  const gap::Diagnosis normal = gap::diagnose(real, s, o, sim);
+  o.student_t = true;
+  const gap::Diagnosis t = gap::diagnose(real, s, o, sim);
+  EXPECT_EQ(t.best_effect, "cohesion");
+  EXPECT_NEAR(t.best_strength, 4.0, 0.6);
+  EXPECT_NE(t.report["attribution_misfit"].get<std::string>().find("Student"), std::string::npos);
+  EXPECT_EQ(normal.report["attribution_misfit"], "chi^2");
+  // chi^2 follows the one point: it blames rolling resistance (0.07 in this mock)
+  EXPECT_EQ(normal.best_effect, "rolling_resistance") << normal.best_strength;
+  // localisation and shrink stay chi^2: the same in both
+  EXPECT_EQ(normal.report["chi2_baseline"], t.report["chi2_baseline"]);
+}
+
 TEST(Diagnose, NoHiddenEffectMeansNoneBeatsTheBaseline) {
   Mock sim;
   const scene::Scene s = base();

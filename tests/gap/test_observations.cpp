@@ -147,6 +147,38 @@ TEST(Observations, PooledSpreadIsTheRmsOfTheConditionsSpreadsPerObservable) {
   }
 }
 
+// sigma_dof: the degrees of freedom of the spread a sigma came from (n - 1, or the pool's sum
+// over the conditions), 0 where a floor set sigma; written, read back, and never negative.
+TEST(Observations, ASigmaCarriesTheDegreesOfFreedomOfTheSpreadItCameFrom) {
+  std::vector<gap::RunObservables> runs(5);
+  const double vals[5] = {90, 100, 110, 50, 50};  // 3 seeds at 1.5 D (sd 10), 2 agreeing at 2.5 D
+  for (int k = 0; k < 5; ++k) {
+    runs[k].gap_over_D = k < 3 ? 1.5 : 2.5;
+    runs[k].speed = 0.08;
+    runs[k].window_s = 1.0;
+    runs[k].scalar["mass_flow_rate"] = vals[k];
+  }
+  const auto own = gap::combine_runs(runs, 0.0, false), pooled = gap::combine_runs(runs, 0.0, true);
+  ASSERT_EQ(own.items.size(), 2u);
+  for (size_t i = 0; i < 2; ++i) {
+    const bool narrow = own.items[i].gap_over_D == 1.5;
+    // 2.5 D: the repeats' sd is 0, so the observable's floor sets sigma: exact
+    EXPECT_EQ(own.items[i].sigma_dof, narrow ? 2.0 : 0.0);
+    EXPECT_EQ(pooled.items[i].sigma_dof, 3.0);  // (3 - 1) + (2 - 1)
+  }
+  const auto back = gap::parse_observations(gap::to_json(pooled), "pooled");
+  for (size_t i = 0; i < 2; ++i) EXPECT_EQ(back.items[i].sigma_dof, 3.0);
+  nlohmann::json j = gap::to_json(pooled);
+  j["observations"][1]["sigma_dof"] = -1;
+  try {
+    gap::parse_observations(j, "obs.json");
+    FAIL() << "a negative sigma_dof was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("obs.json: observations[1] (mass_flow_rate): \"sigma_dof\""), std::string::npos)
+        << e.what();
+  }
+}
+
 // The layer's mean height (A9, session 17): taken from the analysis, and a run analysed before
 // the key existed is analysed again from its files, the other observables unchanged.
 TEST(Observations, TheLayersMeanHeightComesFromA9AndAnOlderAnalysisIsRedone) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "engine/gap/stats.h"
@@ -158,14 +159,69 @@ TEST(Stats, HuberFitIsNotPulledByOneHeavyTailedPoint) {
   for (int t = 0; t < 20; ++t) {
     Synthetic S = make(0.15, false, 300 + t);
     S.y[4] += 40 * S.sigma[4];
-    const Fit c = fit_strength(S.r, S.y, S.sigma, S.use, 241, 0);
-    const Fit h = fit_strength(S.r, S.y, S.sigma, S.use, 241, 2.0);
+    const Fit c = fit_strength(S.r, S.y, S.sigma, S.use, 241, Misfit{});
+    const Fit h = fit_strength(S.r, S.y, S.sigma, S.use, 241, Misfit::huber(2.0));
     chi2_off += std::abs(c.strength - 0.15) > 0.005;
     huber_off += std::abs(h.strength - 0.15) > 0.005;
     EXPECT_NEAR(h.strength, 0.15, 0.01) << t;
   }
   EXPECT_GE(chi2_off, 15);
   EXPECT_LE(huber_off, 5);
+}
+
+// Student's t misfit against the t density's tabulated values: -2 ln(f(z) / f(0)) with
+// f_3(0) = 0.3675526, f_3(2) = 0.0675097, f_3(5) = 0.0042194 (nu = 3), f_10(3) = 0.0114005 /
+// f_10(0) = 0.3891084; z^2 where sigma is exact.
+TEST(Stats, StudentTMisfitIsMinusTwiceTheLogOfTheTDensityAndZSquaredWhereSigmaIsExact) {
+  EXPECT_NEAR(student_t_misfit(2, 3), -2 * std::log(0.0675097 / 0.3675526), 1e-5);
+  EXPECT_NEAR(student_t_misfit(-5, 3), -2 * std::log(0.0042194 / 0.3675526), 1e-4);
+  EXPECT_NEAR(student_t_misfit(3, 10), -2 * std::log(0.0114005 / 0.3891084), 1e-4);
+  EXPECT_LT(student_t_misfit(-5, 3), 0.4 * 25.0);  // a 5-sigma point of a 3-dof sigma weighs < 10, not 25
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_DOUBLE_EQ(student_t_misfit(2.5, inf), 6.25);
+  EXPECT_DOUBLE_EQ(student_t_misfit(2.5, 0), 6.25);      // no spread estimated: exact
+  EXPECT_NEAR(student_t_misfit(3, 1e7), 9.0, 1e-5);      // the normal limit
+  // Welch-Satterthwaite: two equal variances of 3 dof each give 6; an exact part adds none
+  // of its own uncertainty (4 / (1/3) = 12); both exact: inf; no second part: the first's own.
+  EXPECT_NEAR(welch_dof(1, 3, 1, 3), 6.0, 1e-12);
+  EXPECT_NEAR(welch_dof(1, 3, 1, inf), 12.0, 1e-12);
+  EXPECT_NEAR(welch_dof(2, 3, 1, 0), 3.0 * 25.0 / 16.0, 1e-12);
+  EXPECT_TRUE(std::isinf(welch_dof(1, 0, 1, inf)));
+  EXPECT_NEAR(welch_dof(1, 4, 0, 50), 4.0, 1e-12);
+  // the Misfit: normal by default, Huber with k, t with the points' degrees of freedom
+  EXPECT_DOUBLE_EQ(Misfit{}(0, 5, 1, 1), 25.0);
+  EXPECT_DOUBLE_EQ(Misfit::huber(2.0)(0, 5, 1, 1), 16.0);
+  Misfit t;
+  t.dof_real = {3, 0};
+  t.dof_sim = {inf, 0};
+  EXPECT_NEAR(t(0, 5, 1, 0), student_t_misfit(5, 3), 1e-12);
+  EXPECT_DOUBLE_EQ(t(1, 5, 1, 1), 25.0);  // point 1: both sigmas exact
+}
+
+// One point 40 sigma off whose sigma rests on 3 degrees of freedom (a pair of repeats that
+// happened to agree): chi^2 chases it, Student's t stays within the noise; with many degrees of
+// freedom everywhere the t fit is the chi^2 fit.
+TEST(Stats, AStudentTFitIsNotPulledByAPointWhoseSigmaHasFewDegreesOfFreedom) {
+  int chi2_off = 0, t_off = 0;
+  for (int t = 0; t < 20; ++t) {
+    Synthetic S = make(0.15, false, 300 + t);
+    S.y[4] += 40 * S.sigma[4];
+    Misfit few;
+    few.dof_real.assign(S.y.size(), 3.0);
+    const Fit c = fit_strength(S.r, S.y, S.sigma, S.use, 241, Misfit{});
+    const Fit f = fit_strength(S.r, S.y, S.sigma, S.use, 241, few);
+    chi2_off += std::abs(c.strength - 0.15) > 0.005;
+    t_off += std::abs(f.strength - 0.15) > 0.005;
+    EXPECT_NEAR(f.strength, 0.15, 0.01) << t;
+    Synthetic Q = make(0.15, true, 400 + t);
+    Misfit many;
+    many.dof_real.assign(Q.y.size(), 1e8);
+    EXPECT_NEAR(fit_strength(Q.r, Q.y, Q.sigma, Q.use, 241, many).strength,
+                fit_strength(Q.r, Q.y, Q.sigma, Q.use, 241, Misfit{}).strength, 1e-4)
+        << t;
+  }
+  EXPECT_GE(chi2_off, 15);
+  EXPECT_LE(t_off, 5);
 }
 
 // The chi^2 tail against tabulated quantiles (Wilson-Hilferty, within 0.003 for k >= 10).
