@@ -82,8 +82,8 @@ void add_sim_options(CLI::App* c, SimArgs& a, bool scene_required, bool seed_opt
                   "(the responses are few-seed means) as not distinguished (default 1; 0: the fixed delta alone)")
         ->check(CLI::Range(0.0, 100.0));
     c->add_option("--confirm", a.confirm_rule,
-                  "first: blame the first confirmed candidate in BIC order (default); best: re-simulate the "
-                  "leading candidates and blame the lowest re-simulated misfit")
+                  "best: re-simulate the leading candidates and blame the lowest re-simulated misfit (default); "
+                  "first: blame the first confirmed candidate in BIC order")
         ->check(CLI::IsMember({"best", "first"}));
     c->add_option("--noise-from", a.noise_from,
                   "all: the simulation noise from every replicated simulation, baseline and response grid (default); "

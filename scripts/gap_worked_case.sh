@@ -1,15 +1,17 @@
 #!/usr/bin/env bash
 # The worked case of shared/spec/gap-diagnosis.md, as a user with measurements would run it:
 # "real" data made with the pull-off Eq. 4 takes away (cohesion_multiplier 6.3 = 1/0.158) at the
-# fast tier, 2 seeds at gaps 1.5, 2.5 and 2.0 D; the model is the scene as given (multiplier 1);
-# the diagnosis calibrates on 1.5 and 2.5 D and predicts the withheld 2.0 D.
+# fast tier, REPEATS seeds (201, 202, ...) at gaps 1.5, 2.5 and 2.0 D; the model is the scene as
+# given (multiplier 1); the diagnosis calibrates on 1.5 and 2.5 D and predicts the withheld 2.0 D.
 #   bash scripts/gap_worked_case.sh OUTDIR [SPREADLAB [REPEATS [DIAGNOSE OPTIONS...]]]
-#   (docs/gap-diagnosis.md, "Worked case"; REPEATS: the real seeds per gap, 201...; default 2)
+#   (docs/gap-diagnosis.md, "Worked case"). REPEATS default 4 since session 19: with 2 the
+#   data's pair at 1.5 D happened to agree (one degree of freedom per gap) and lay low, and the
+#   diagnosis blamed the wrong effect; 3 tie the cause with two others, 4 and 6 name it.
 # The model's runs are cached in $SPREADLAB_CACHE/gap (shared with `gap selftest` on ci.toml).
 set -euo pipefail
-out=${1:?usage: gap_worked_case.sh OUTDIR [SPREADLAB]}
+out=${1:?usage: gap_worked_case.sh OUTDIR [SPREADLAB [REPEATS [DIAGNOSE OPTIONS...]]]}
 sl=${2:-spreadlab}
-repeats=${3:-2}
+repeats=${3:-4}
 shift $(( $# < 3 ? $# : 3 ))
 seeds=$(seq 201 $((200 + repeats)))
 here=$(cd "$(dirname "$0")/.." && pwd)

@@ -508,6 +508,17 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
     for (const auto& [c, c2] : confirmed)  // in BIC order: a tie of re-simulated misfits keeps the better fit
       if (!best || c2 < resim_loss(best)) best = c;
   }
+  // The weights of the re-simulated fits (each candidate tried, and the baseline judged with the
+  // same R-seed sigma_sim): what the blame rests on once candidates are re-simulated. The
+  // interpolated weights of the attribution table rank the screening only; with "best" the
+  // blamed effect can be one the screening ranked second (report.md says so).
+  if (!tried.empty()) {
+    std::vector<double> rb{bic(loss_cal0R, 0, n_cal)};
+    for (const auto& t : tried) rb.push_back(bic(t["chi2_resimulated"].get<double>(), 1, n_cal));
+    const auto rw = bic_weights(rb);
+    for (size_t q = 0; q < tried.size(); ++q) tried[q]["weight_resimulated"] = rw[q + 1];
+    rep["confirmation_baseline"] = {{"chi2", loss_cal0R}, {"weight_resimulated", rw[0]}};
+  }
   rep["confirmation"] = tried;
   d.best_effect = best ? best->e->name : "none";
   d.best_strength = best ? best->fit.strength : 0;
@@ -740,7 +751,9 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
       }
   if (!nst) md << "- none\n";
   md << "\nGap map: `gap_map.png` (rows: observables, columns: conditions; red = real above sim, blue = below).\n";
-  md << "\n## 2. Which unmodelled effect causes it?\n\n| effect | strength | interval | chi^2 | BIC | weight |\n|---|---|---|---|---|---|\n";
+  md << "\n## 2. Which unmodelled effect causes it?\n\nEach effect's strength fitted to its response interpolated between the simulated "
+        "strengths (the screening; the weights are these fits' BIC weights):\n\n"
+        "| effect | strength | interval | chi^2 | BIC | weight |\n|---|---|---|---|---|---|\n";
   for (size_t k : rank) {
     const Cand& c = cands[k];
     md << "| " << c.e->name << " | " << g(c.fit.strength) << (c.fit.at_edge ? " (range edge)" : "") << " | [" << g(c.fit.lo)
@@ -756,6 +769,20 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
     md << "| " << cands[k].e->name << " | " << g(cands[k].b) << " | " << lim(cands[k].detect.below) << " | "
        << lim(cands[k].detect.above) << " |\n";
   md << "\n";
+  if (!tried.empty()) {
+    md << "Confirmation: the leading candidates re-simulated at their fitted strengths (" << opt.replicates
+       << " fresh seeds per calibration condition; rule \"" << opt.confirm_rule << "\": "
+       << (opt.confirm_rule == "best" ? "the confirmed one with the lowest re-simulated misfit is blamed"
+                                      : "the first confirmed in the order above is blamed")
+       << "; the weights from the re-simulated fits, the baseline judged with the same sigma_sim):\n\n"
+          "| effect | strength | chi^2 interpolated | chi^2 re-simulated | confirmed | weight |\n|---|---|---|---|---|---|\n";
+    for (const auto& t : tried)
+      md << "| " << t["effect"].get<std::string>() << " | " << g(t["strength"].get<double>()) << " | "
+         << g(t["chi2_interpolated"].get<double>()) << " | " << g(t["chi2_resimulated"].get<double>()) << " | "
+         << (t["confirmed"].get<bool>() ? "yes" : "no") << " | " << g(t["weight_resimulated"].get<double>()) << " |\n";
+    md << "| none (baseline) | | | " << g(loss_cal0R) << " | | "
+       << g(rep["confirmation_baseline"]["weight_resimulated"].get<double>()) << " |\n\n";
+  }
   md << "Best: **" << d.best_effect << "**";
   if (best) md << " at strength " << g(best->fit.strength) << " (" << best->e->strength_doc << ")";
   if (!conf.empty()) {

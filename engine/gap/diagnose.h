@@ -79,11 +79,17 @@ struct DiagnoseOptions {
   // How the confirmation picks: "first" blames the first confirmed candidate in BIC order;
   // "best" re-simulates every leading candidate (up to confirm_candidates, each beating the
   // baseline on its interpolated fit) and blames the confirmed one with the lowest
-  // re-simulated misfit. "first" stays the default: on the fast-tier self-test (seed 5, the
-  // same truths and responses) "best" named 2 of 10 against "first"'s 3, because air drag
-  // re-simulates better than the hidden cohesion or rolling resistance at their (low-biased)
-  // fitted strengths (docs/gap-diagnosis.md, Session 9).
-  std::string confirm_rule = "first";
+  // re-simulated misfit. "best" since session 19: the interpolated fit is a screening between
+  // few-seed grid points (cohesion's are x 2.83 and x 8), and on the worked case with 4 and 6
+  // real repeats per gap it ranked rolling resistance first (interpolated chi^2 81.7 against
+  // cohesion's 119.9) although re-simulated at their fitted strengths cohesion fits better (89.4
+  // against 155.8; 72.7 against 129.3 with 6 repeats, truth x 6.3 inside [4.99, 6.63]); "first"
+  // blamed rolling resistance with every number of repeats tried. On the self-tests of seeds 1,
+  // 8, 14, 15 (the same truths and responses) "best" named 33 of 40 against "first"'s 34, the
+  // medians of the withheld shrink 74, 83, 36, 17 % against 74, 83, 36, 24 %, at the cost of
+  // 85-155 simulations per seed that "first" did not run (up to 2 more confirmations of 10 runs
+  // per trial). (Session 9, an older method: "best" named 2 of 10 against 3.)
+  std::string confirm_rule = "best";
   // > 0: the attribution (strength fit, BIC, confirmation) ranks by Huber's misfit with this k
   // instead of chi^2 (stats.h misfit); localisation and shrink stay plain chi^2.
   double huber_k = 0;

@@ -445,6 +445,25 @@ TEST(Diagnose, ConfirmationBestBlamesTheLowestReSimulatedMisfitAndFirstStopsAtTh
     }
   ASSERT_FALSE(arg.empty());
   EXPECT_EQ(best.best_effect, arg);
+  // the re-simulated weights: the tried candidates and the baseline sum to 1, the blamed one
+  // (lowest re-simulated misfit, one parameter each) weighs most among the candidates; the
+  // report shows them, and "best" is the default
+  double wsum = best.report["confirmation_baseline"]["weight_resimulated"].get<double>(), wmax = 0;
+  std::string wargmax;
+  for (const auto& t : tb) {
+    const double w = t["weight_resimulated"].get<double>();
+    wsum += w;
+    if (w > wmax) {
+      wmax = w;
+      wargmax = t["effect"];
+    }
+  }
+  EXPECT_NEAR(wsum, 1.0, 1e-12);
+  EXPECT_EQ(wargmax, arg);
+  EXPECT_NE(best.markdown.find("| effect | strength | chi^2 interpolated | chi^2 re-simulated | confirmed | weight |"),
+            std::string::npos);
+  EXPECT_NE(best.markdown.find("the confirmed one with the lowest re-simulated misfit is blamed"), std::string::npos);
+  EXPECT_EQ(gap::DiagnoseOptions{}.confirm_rule, "best");
   o.confirm_rule = "bogus";
   EXPECT_THROW(gap::diagnose(real, s, o, sim), InputError);
 }
