@@ -48,6 +48,7 @@ struct SimArgs {
   double tie_delta_chi2 = gap::DiagnoseOptions{}.tie_delta_chi2;
   double tie_sigmas = gap::DiagnoseOptions{}.tie_sigmas;
   std::string confirm_rule = gap::DiagnoseOptions{}.confirm_rule;
+  int confirm_candidates = gap::DiagnoseOptions{}.confirm_candidates;
   std::string noise_from = "all";
   std::string noise_pool = "10";  // DiagnoseOptions::noise_pool_dof, or "pooled"
   std::string real_floor = gap::DiagnoseOptions{}.real_sampling_floor ? "model" : "none";
@@ -85,6 +86,10 @@ void add_sim_options(CLI::App* c, SimArgs& a, bool scene_required, bool seed_opt
                   "best: re-simulate the leading candidates and blame the lowest re-simulated misfit (default); "
                   "first: blame the first confirmed candidate in BIC order")
         ->check(CLI::IsMember({"best", "first"}));
+    c->add_option("--confirm-candidates", a.confirm_candidates,
+                  "the leading candidates re-simulated at most (default " +
+                      std::to_string(gap::DiagnoseOptions{}.confirm_candidates) + "; 0: blame the best fit unconfirmed)")
+        ->check(CLI::Range(0, 20));
     c->add_option("--noise-from", a.noise_from,
                   "all: the simulation noise from every replicated simulation, baseline and response grid (default); "
                   "baseline: from the baseline's seeds alone")
@@ -143,6 +148,7 @@ gap::DiagnoseOptions diag_options(const SimArgs& a) {
   d.tie_delta_chi2 = a.tie_delta_chi2;
   d.tie_sigmas = a.tie_sigmas;
   d.confirm_rule = a.confirm_rule;
+  d.confirm_candidates = a.confirm_candidates;
   d.noise_from_responses = a.noise_from == "all";
   d.noise_pool_dof = a.noise_pool == "pooled" ? HUGE_VAL : std::strtod(a.noise_pool.c_str(), nullptr);
   d.real_sampling_floor = a.real_floor == "model";

@@ -74,8 +74,12 @@ struct DiagnoseOptions {
   // freedom on the fast tier. false: the baseline's seeds alone (before session 10).
   bool noise_from_responses = true;
   // Leading candidates re-simulated at their fitted strengths before one is blamed (0 = blame
-  // the best interpolated fit unconfirmed); only with resimulate_shrink.
-  int confirm_candidates = 3;
+  // the best interpolated fit unconfirmed); only with resimulate_shrink. 2 since session 19 (3
+  // before): with "best" every one of them is re-simulated, and on the self-tests of seeds 1, 8,
+  // 14, 15 the third blamed 3 of 40 trials, with the same count named (33) either way and the
+  // cold 10-trial self-test at 3 took 28.5 minutes (489 simulations) against the 30;
+  // in the worked case the cause is the second.
+  int confirm_candidates = 2;
   // How the confirmation picks: "first" blames the first confirmed candidate in BIC order;
   // "best" re-simulates every leading candidate (up to confirm_candidates, each beating the
   // baseline on its interpolated fit) and blames the confirmed one with the lowest
@@ -86,9 +90,10 @@ struct DiagnoseOptions {
   // against 155.8; 72.7 against 129.3 with 6 repeats, truth x 6.3 inside [4.99, 6.63]); "first"
   // blamed rolling resistance with every number of repeats tried. On the self-tests of seeds 1,
   // 8, 14, 15 (the same truths and responses) "best" named 33 of 40 against "first"'s 34, the
-  // medians of the withheld shrink 74, 83, 36, 17 % against 74, 83, 36, 24 %, at the cost of
-  // 85-155 simulations per seed that "first" did not run (up to 2 more confirmations of 10 runs
-  // per trial). (Session 9, an older method: "best" named 2 of 10 against 3.)
+  // medians of the withheld shrink 74, 83, 36, 17 % against 74, 83, 36, 24 % (3 candidates; 2:
+  // the same counts, 74, 83, 35, 19 %), at the cost of the confirmations "first" skips (up to
+  // one more of 10 runs per trial with 2 candidates). (Session 9, an older method: "best"
+  // named 2 of 10 against 3.)
   std::string confirm_rule = "best";
   // > 0: the attribution (strength fit, BIC, confirmation) ranks by Huber's misfit with this k
   // instead of chi^2 (stats.h misfit); localisation and shrink stay plain chi^2.

@@ -149,6 +149,7 @@ E2 "--noise-pool: 'wide' is neither 'pooled' nor a number of degrees of freedom 
 E2 "--noise-pool: '-3' is neither 'pooled' nor a number" out "gap diagnose: a negative --noise-pool" -- timeout 60 "$EXE" "${GD[@]}" --real o_good.json --noise-pool -3
 E2 "--likelihood: cauchy not in" out "gap diagnose: an unknown --likelihood" -- timeout 60 "$EXE" "${GD[@]}" --real o_good.json --likelihood cauchy
 E2 "--likelihood student-t and --huber-k 2: two robust misfits at once" out "gap diagnose: Student's t and Huber together" -- timeout 60 "$EXE" "${GD[@]}" --real o_good.json --likelihood student-t --huber-k 2
+E2 "--confirm-candidates: Value 50 not in range 0 to 20" out "gap diagnose: too many --confirm-candidates" -- timeout 60 "$EXE" "${GD[@]}" --real o_good.json --confirm-candidates 50
 obs coverage 1.5 0.08 ',"sigma":0.1,"sigma_dof":-2' >o_negdof.json
 E2 "o_negdof.json: observations\[0\] \(coverage\): \"sigma_dof\" \(degrees of freedom\) is negative" out "observations: negative sigma_dof" -- timeout 60 "$EXE" "${GD[@]}" --real o_negdof.json
 GP=(gap power --scene "$CI" --cache "$WORK/gap-bad-cache" --out out)
