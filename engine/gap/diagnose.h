@@ -101,7 +101,9 @@ struct DiagnoseOptions {
   // true: the attribution ranks by Student's t misfit (stats.h Misfit) instead of chi^2, each
   // point's nu from the degrees of freedom behind its real sigma (the observation's sigma_dof)
   // and its simulated sigma (the noise model's), so that a sigma from few repeats counts as the
-  // estimate it is; localisation and shrink stay plain chi^2.
+  // estimate it is; localisation and shrink stay plain chi^2. Off (session 19): on seed 1's
+  // self-test 8 of 10 named, 68 %, against chi^2's 10 of 10, 74 %; on the worked case no change
+  // (sigma_sim dominates its deciding point, so nu is large there).
   bool student_t = false;
 };
 
