@@ -59,6 +59,7 @@ double loss_over(const std::vector<double>& z, const std::vector<double>& sr, co
   if (n) *n = k;
   return c;
 }
+// chi^2 itself: the default Misfit never reads the sigmas, so z stands in for them
 double chi2_over(const std::vector<double>& z, const std::vector<bool>& use, int* n = nullptr) {
   return loss_over(z, z, z, use, Misfit{}, n);
 }
@@ -345,19 +346,19 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
   const double chi2_cal0R = chi2_over(z0R, calib), chi2_held0R = chi2_over(z0R, held);
   // the attribution's misfit sums (equal to the chi^2 above for the default misfit)
   const double hk = opt.huber_k;
-  Misfit mf;
-  mf.huber_k = hk;
+  Misfit attr_misfit;
+  attr_misfit.huber_k = hk;
   if (opt.student_t) {
-    mf.dof_real.assign(N, 0.0);
-    mf.dof_sim.assign(N, 0.0);
+    attr_misfit.dof_real.assign(N, 0.0);
+    attr_misfit.dof_sim.assign(N, 0.0);
     for (size_t i = 0; i < N; ++i) {
       // a sigma the floor raised is no longer the spread's estimate: exact
       const bool floored = opt.real_sampling_floor && sy[i] != real.items[i].sigma;
-      mf.dof_real[i] = floored ? 0.0 : real.items[i].sigma_dof;
-      mf.dof_sim[i] = noise.dof[i];
+      attr_misfit.dof_real[i] = floored ? 0.0 : real.items[i].sigma_dof;
+      attr_misfit.dof_sim[i] = noise.dof[i];
     }
   }
-  const double loss_cal0 = loss_over(z0, sy, e0, calib, mf), loss_cal0R = loss_over(z0R, sy, eR, calib, mf);
+  const double loss_cal0 = loss_over(z0, sy, e0, calib, attr_misfit), loss_cal0R = loss_over(z0R, sy, eR, calib, attr_misfit);
   if (n_cal == 0) throw InputError("no calibration observation could be simulated (all unavailable or withheld)");
 
   nlohmann::json rep;
@@ -447,7 +448,7 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
     std::vector<double> yy = y, ss = sy;
     for (size_t i = 0; i < N; ++i)
       if (!valid[i]) yy[i] = ss[i] = 1;  // masked out below
-    c.fit = fit_strength(c.r, yy, ss, calib, 241, mf);
+    c.fit = fit_strength(c.r, yy, ss, calib, 241, attr_misfit);
     c.bic_v = bic(c.fit.chi2, 1, n_cal);
     c.detect = detection_limits(c.r, c.b, m0, e0, ss, calib, detect_s2);
     std::vector<double> mf, ef;
@@ -495,7 +496,7 @@ Diagnosis diagnose(const Observations& real, const scene::Scene& base, const Dia
       std::vector<double> z(N, kNaN);
       for (size_t i = 0; i < N; ++i)
         if (valid[i] && std::isfinite(m[i])) z[i] = z_score(y[i], sy[i], m[i], eR[i]);
-      const double c2 = loss_over(z, sy, eR, calib, mf);
+      const double c2 = loss_over(z, sy, eR, calib, attr_misfit);
       resim_mean[&c] = m;
       const bool ok = bic(c2, 1, n_cal) < bic(loss_cal0R, 0, n_cal);
       tried.push_back({{"effect", c.e->name}, {"strength", c.fit.strength}, {"chi2_interpolated", c.fit.chi2},

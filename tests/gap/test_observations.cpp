@@ -125,16 +125,25 @@ TEST(Observations, CombineRunsGivesMeanAndStandardErrorPerConditionAndObservable
   EXPECT_NO_THROW(gap::parse_observations(gap::to_json(o), "combined"));
 }
 
+namespace {
+// One analysed run per (gap, mass flow) pair, at 0.08 m/s over a 1 s window.
+std::vector<gap::RunObservables> mass_flow_runs(const std::vector<std::pair<double, double>>& gap_and_value) {
+  std::vector<gap::RunObservables> runs;
+  for (const auto& [gap, value] : gap_and_value) {
+    gap::RunObservables r;
+    r.gap_over_D = gap;
+    r.speed = 0.08;
+    r.window_s = 1.0;
+    r.scalar["mass_flow_rate"] = value;
+    runs.push_back(r);
+  }
+  return runs;
+}
+}  // namespace
+
 TEST(Observations, PooledSpreadIsTheRmsOfTheConditionsSpreadsPerObservable) {
   // two seeds at each of two gaps: sds 10 (1.5 D) and 0 (2.5 D, the repeats happened to agree)
-  std::vector<gap::RunObservables> runs(4);
-  const double vals[4] = {100 - 10 / std::sqrt(2.0), 100 + 10 / std::sqrt(2.0), 50, 50};
-  for (int k = 0; k < 4; ++k) {
-    runs[k].gap_over_D = k < 2 ? 1.5 : 2.5;
-    runs[k].speed = 0.08;
-    runs[k].window_s = 1.0;
-    runs[k].scalar["mass_flow_rate"] = vals[k];
-  }
+  const auto runs = mass_flow_runs({{1.5, 100 - 10 / std::sqrt(2.0)}, {1.5, 100 + 10 / std::sqrt(2.0)}, {2.5, 50}, {2.5, 50}});
   const auto own = gap::combine_runs(runs, 0.0, false), pooled = gap::combine_runs(runs, 0.0, true);
   ASSERT_EQ(own.items.size(), 2u);
   ASSERT_EQ(pooled.items.size(), 2u);
@@ -150,14 +159,8 @@ TEST(Observations, PooledSpreadIsTheRmsOfTheConditionsSpreadsPerObservable) {
 // sigma_dof: the degrees of freedom of the spread a sigma came from (n - 1, or the pool's sum
 // over the conditions), 0 where a floor set sigma; written, read back, and never negative.
 TEST(Observations, ASigmaCarriesTheDegreesOfFreedomOfTheSpreadItCameFrom) {
-  std::vector<gap::RunObservables> runs(5);
-  const double vals[5] = {90, 100, 110, 50, 50};  // 3 seeds at 1.5 D (sd 10), 2 agreeing at 2.5 D
-  for (int k = 0; k < 5; ++k) {
-    runs[k].gap_over_D = k < 3 ? 1.5 : 2.5;
-    runs[k].speed = 0.08;
-    runs[k].window_s = 1.0;
-    runs[k].scalar["mass_flow_rate"] = vals[k];
-  }
+  // 3 seeds at 1.5 D (sd 10), 2 agreeing at 2.5 D
+  const auto runs = mass_flow_runs({{1.5, 90}, {1.5, 100}, {1.5, 110}, {2.5, 50}, {2.5, 50}});
   const auto own = gap::combine_runs(runs, 0.0, false), pooled = gap::combine_runs(runs, 0.0, true);
   ASSERT_EQ(own.items.size(), 2u);
   for (size_t i = 0; i < 2; ++i) {
