@@ -326,6 +326,69 @@ void spheres_clump(const Model& m, State& s, size_t c) {
   }
 }
 
+namespace {
+// A plain sphere: its type's one sphere sits at the centre (+0 in every bit) and its inertia is
+// isotropic, and its offset is +-0 now (set by spheres_clump; contact_load's lone-sphere branch
+// tests the same). Loads re-summed each half-kick: no body forces (stores_clump_load false).
+inline bool plain_spheres(const Model& m, const State& s, size_t c0, size_t c1, const ClumpType** t) {
+  if (stores_clump_load(m)) return false;
+  for (size_t c = c0; c < c1; ++c) {
+    const ClumpType& ty = m.types[static_cast<size_t>(s.clump_type[c])];
+    if (!ty.lone_at_origin || !ty.isotropic) return false;
+    const Vec3& o = s.sphere_offset[static_cast<size_t>(s.clump_first_sphere[c])];
+    if (!(o.x == 0 && o.y == 0 && o.z == 0)) return false;
+    t[c - c0] = &ty;
+  }
+  return true;
+}
+
+// contact_load of a plain sphere: gravity and the sphere's force, +0 plus its torque
+inline ClumpLoad plain_sphere_load(const Model& m, const State& s, size_t c, size_t i) {
+  Vec3 F = s.clump_contact[c].mass * m.stepping.gravity, T;
+  F += s.sphere_force[i];
+  T += s.sphere_torque[i];
+  return {F, T};
+}
+}  // namespace
+
+bool first_half_plain_spheres(const Model& m, State& s, size_t c0, size_t c1) {
+  const ClumpType* t[4];
+  if (c1 - c0 > 4 || !plain_spheres(m, s, c0, c1, t)) return false;
+  const double dt = m.stepping.dt, h = 0.5 * dt;
+  const double width = m.domain.periodic_y ? m.domain.width : 0.0;
+  for (size_t c = c0; c < c1; ++c) {
+    const ClumpType& ty = *t[c - c0];
+    const size_t i = static_cast<size_t>(s.clump_first_sphere[c]);
+    const ClumpLoad L = plain_sphere_load(m, s, c, i);  // kick_drift's, in its order
+    s.vel[c] += (h * ty.inv_mass) * L.force;
+    s.angmom[c] += h * L.torque;
+    Vec3 p = s.pos[c] + dt * s.vel[c];
+    if (width > 0) {
+      if (p.y < 0) p.y += width;
+      else if (p.y >= width) p.y -= width;
+    }
+    s.pos[c] = p;
+    s.omega[c] = ty.inv_inertia.x * s.angmom[c];  // first_half_clump's sphere branch
+    s.sphere_offset[i] = Vec3{};                  // spheres_clump's lone branch
+    s.sphere_pos[i] = p + Vec3{};
+  }
+  return true;
+}
+
+bool second_half_plain_spheres(const Model& m, State& s, size_t c0, size_t c1) {
+  const ClumpType* t[4];
+  if (c1 - c0 > 4 || !plain_spheres(m, s, c0, c1, t)) return false;
+  const double h = 0.5 * m.stepping.dt;
+  for (size_t c = c0; c < c1; ++c) {
+    const ClumpType& ty = *t[c - c0];
+    const ClumpLoad L = plain_sphere_load(m, s, c, static_cast<size_t>(s.clump_first_sphere[c]));  // reduce_clump's
+    s.vel[c] += (h * ty.inv_mass) * L.force;  // kick
+    s.angmom[c] += h * L.torque;
+    s.omega[c] = ty.inv_inertia.x * s.angmom[c];  // omega_of, isotropic
+  }
+  return true;
+}
+
 void first_half_clumps(const Model& m, State& s, size_t c0, size_t c1) {
   if (c1 - c0 == 4) {
     first_half_clump_quad(m, s, c0);

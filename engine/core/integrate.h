@@ -38,6 +38,13 @@ bool first_half_clump_pair(const Model& model, State& state, size_t c);
 bool first_half_clump_quad(const Model& model, State& state, size_t c);
 // first_half_clump of clumps c0 .. c1 - 1 (at most 4): four, else pairs, else one at a time.
 void first_half_clumps(const Model& model, State& state, size_t c0, size_t c1);
+// first_half_clumps and spheres_clump of clumps c0 .. c1 - 1 (at most 4) when every one is a
+// plain sphere (one sphere at the centre of an isotropic type, no body forces): the same
+// operations in the same order, so the same bits, without the rotation's dispatch, the
+// repeated type lookups and the calls. Returns false (and does nothing) otherwise.
+bool first_half_plain_spheres(const Model& model, State& state, size_t c0, size_t c1);
+// reduce_clump and second_half_clump of clumps c0 .. c1 - 1 (at most 4) in the same case, or false.
+bool second_half_plain_spheres(const Model& model, State& state, size_t c0, size_t c1);
 bool cpu_has_avx2();
 void spheres_clump(const Model& model, State& state, size_t c);
 // with the load the force stage just summed (reduce_clump); time is not advanced

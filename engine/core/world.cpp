@@ -106,16 +106,16 @@ void World::step() {
 #pragma omp for schedule(static) reduction(max : max2)
     for (size_t p = 0; p < (nc + 3) / 4; ++p) {  // clumps four at a time (first_half_clump_quad)
       const size_t c0 = 4 * p, c1 = std::min(c0 + 4, nc);
-      first_half_clumps(m, s, c0, c1);
-      for (size_t c = c0; c < c1; ++c) {
-        spheres_clump(m, s, c);
-        if (check_moves)
-          for (int i = s.clump_first_sphere[c]; i < s.clump_first_sphere[c + 1]; ++i) {
-            Vec3 d = s.sphere_pos[i] - nb.ref_pos[i];
-            d.y = min_image(d.y, width);
-            max2 = std::max(max2, norm2(d));
-          }
+      if (!first_half_plain_spheres(m, s, c0, c1)) {
+        first_half_clumps(m, s, c0, c1);
+        for (size_t c = c0; c < c1; ++c) spheres_clump(m, s, c);
       }
+      if (check_moves)
+        for (int i = s.clump_first_sphere[c0]; i < s.clump_first_sphere[c1]; ++i) {
+          Vec3 d = s.sphere_pos[i] - nb.ref_pos[i];
+          d.y = min_image(d.y, width);
+          max2 = std::max(max2, norm2(d));
+        }
     }
   }
   const double skin = m.stepping.skin;
@@ -129,7 +129,9 @@ void World::step() {
 #pragma omp for schedule(static) reduction(max : bad)
     for (size_t p = 0; p < (nc + 1) / 2; ++p) {  // two at a time (second_half_clump_pair)
       const size_t c0 = 2 * p, c1 = std::min(c0 + 2, nc);
-      if (c1 - c0 == 2) {
+      if (second_half_plain_spheres(m, s, c0, c1)) {
+        // done: the sums and the kick of plain spheres
+      } else if (c1 - c0 == 2) {
         const ClumpLoad l0 = reduce_clump(m, s, c0), l1 = reduce_clump(m, s, c0 + 1);
         second_half_clump_pair(m, s, c0, l0, l1);
       } else {

@@ -17,6 +17,7 @@
 #include <iterator>
 #include <vector>
 
+#include "engine/body/body_force.h"
 #include "engine/contact/registry.h"
 #include "engine/core/forces.h"
 #include "engine/core/integrate.h"
@@ -246,4 +247,83 @@ TEST(Integrate, TwoClumpsInVectorLanesGetTheBitsOfOneAtATime) {
   EXPECT_EQ(quads, 200);
   EXPECT_EQ(lanes, 3 * 200);  // (0,1), (2,3), (10,11): general pairs in range
   EXPECT_EQ(alone, 3 * 200);  // (4,5): clump 5 out of range; (6,7), (8,9): a sphere, an isotropic clump
+}
+
+// first_half_plain_spheres / second_half_plain_spheres (World::step's path for blocks of plain
+// spheres) give the bits of the general stages (first_half_clumps + spheres_clump;
+// reduce_clump + second_half_clump): spheres of two sizes with contact forces and torques of
+// both signs (and -0), velocities and spins as small as a step's kicks (so that a rounding of
+// the kick shows), periodic in y so that the wrap is taken, 300 steps. They decline
+// (returning false, changing nothing) for a block with a dimer, with a sphere whose centre is
+// -0 (the general path), or under a body force (the loads are then stored).
+TEST(Integrate, PlainSpheresGetTheBitsOfTheGeneralStages) {
+  Model m = free_body_model(2e-8);
+  m.stepping.gravity = {0, 0, -9.81};
+  m.domain.periodic_y = true;
+  m.domain.width = 60e-6;
+  ClumpType ball, big, dimer, iso;
+  ball.shape = make_clump_template({{{0, 0, 0}, 9e-6}}, "ball");
+  big.shape = make_clump_template({{{0, 0, 0}, 14e-6}}, "big");
+  dimer.shape = make_clump_template({{{-5e-6, 0, 0}, 8e-6}, {{5e-6, 0, 0}, 8e-6}}, "dimer");
+  iso.shape = make_clump_template({{{0, 0, 0}, 9e-6}}, "iso");
+  iso.shape.centres[0].x = -0.0;
+  m.types = {ball, big, dimer, iso};
+  World w(m);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int k = 0; k < 10; ++k)  // clumps 0-7 plain spheres (two blocks of four), 8-9 too
+    w.add_clump(k % 3 == 0 ? 1 : 0, {40e-6 * k, 59e-6 * (0.5 + 0.5 * u(rng)), 50e-6}, Quat{},
+                {1e-6 * u(rng), 2e-6 * u(rng), 1e-6 * u(rng)}, {1e-4 * u(rng), 1e-4 * u(rng), 1e-4 * u(rng)});
+  w.state().pos[0].y = 59.999e-6;  // crosses y = W in its first steps
+  w.state().vel[0].y = 1.0;
+  w.add_clump(2, {500e-6, 0, 50e-6}, Quat{}, {}, {});   // 10: a dimer
+  w.add_clump(3, {540e-6, 0, 50e-6}, Quat{}, {}, {});   // 11: the -0 centre
+  w.add_clump(0, {580e-6, 0, 50e-6}, Quat{}, {}, {});   // 12, 13: spheres with them
+  w.add_clump(0, {620e-6, 0, 50e-6}, Quat{}, {}, {});
+  w.prepare();
+  const Model& md = w.model();
+  State gen = w.state(), lean = w.state();
+  auto same = [](const auto& a, const auto& b) { return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof a[0]) == 0; };
+  auto contact_forces = [&](State& s, int step) {
+    for (size_t i = 0; i < s.n_spheres(); ++i) {
+      const double k = static_cast<double>(i + 1) * (1 + step % 7);
+      s.sphere_force[i] = {1e-9 * k * u(rng), -2e-9 * u(rng), i == 3 ? -0.0 : 3e-10 * u(rng)};
+      s.sphere_torque[i] = {1e-17 * k * u(rng), i == 5 ? -0.0 : -2e-17 * u(rng), 3e-17 * u(rng)};
+    }
+  };
+  int wraps = 0;
+  for (int step = 0; step < 300; ++step) {
+    const std::mt19937_64 keep = rng;
+    contact_forces(gen, step);
+    rng = keep;
+    contact_forces(lean, step);
+    const double y0 = gen.pos[0].y;
+    first_half_clumps(md, gen, 0, 4);
+    first_half_clumps(md, gen, 4, 8);
+    first_half_clumps(md, gen, 8, 10);
+    for (size_t c = 0; c < 10; ++c) spheres_clump(md, gen, c);
+    ASSERT_TRUE(first_half_plain_spheres(md, lean, 0, 4) && first_half_plain_spheres(md, lean, 4, 8) &&
+                first_half_plain_spheres(md, lean, 8, 10));
+    wraps += std::abs(gen.pos[0].y - y0) > 30e-6;
+    ASSERT_TRUE(same(gen.pos, lean.pos) && same(gen.vel, lean.vel) && same(gen.angmom, lean.angmom)) << "first half, step " << step;
+    ASSERT_TRUE(same(gen.omega, lean.omega) && same(gen.sphere_pos, lean.sphere_pos) &&
+                same(gen.sphere_offset, lean.sphere_offset)) << "first half, step " << step;
+    for (size_t c = 0; c < 10; ++c) second_half_clump(md, gen, c, reduce_clump(md, gen, c));
+    ASSERT_TRUE(second_half_plain_spheres(md, lean, 0, 4) && second_half_plain_spheres(md, lean, 4, 8) &&
+                second_half_plain_spheres(md, lean, 8, 10));
+    ASSERT_TRUE(same(gen.vel, lean.vel) && same(gen.angmom, lean.angmom) && same(gen.omega, lean.omega)) << "second half, step " << step;
+  }
+  EXPECT_GT(wraps, 0);  // the periodic wrap was exercised
+  // the blocks it must decline, leaving the state as it was
+  const State before = lean;
+  EXPECT_FALSE(first_half_plain_spheres(md, lean, 10, 14));  // a dimer
+  EXPECT_FALSE(first_half_plain_spheres(md, lean, 11, 14));  // the -0 centre
+  EXPECT_FALSE(second_half_plain_spheres(md, lean, 10, 14));
+  EXPECT_FALSE(second_half_plain_spheres(md, lean, 11, 13));
+  EXPECT_TRUE(same(before.vel, lean.vel) && same(before.pos, lean.pos) && same(before.sphere_pos, lean.sphere_pos));
+  Model mb = md;
+  mb.body_forces.push_back(body::make_body_force(body::body_force_names().front()));
+  EXPECT_FALSE(first_half_plain_spheres(mb, lean, 12, 14));
+  EXPECT_FALSE(second_half_plain_spheres(mb, lean, 12, 14));
+  EXPECT_TRUE(first_half_plain_spheres(md, lean, 12, 14));
 }
