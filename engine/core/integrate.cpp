@@ -133,10 +133,10 @@ inline void rotate_clump(double h, double dt, const T& ix, const T& iy, const T&
 inline bool general_rotation(const ClumpType& t) { return !t.isotropic; }
 
 // The kick and drift of clump c: everything of first_half_clump but the orientation.
-inline void kick_drift(const Model& m, State& s, size_t c, const ClumpType& t) {
+// (L: its load, kick_load's)
+inline void kick_drift_by(const Model& m, State& s, size_t c, const ClumpType& t, const ClumpLoad& L) {
   const double dt = m.stepping.dt, h = 0.5 * dt;
   const double width = m.domain.periodic_y ? m.domain.width : 0.0;
-  const ClumpLoad L = kick_load(m, s, c);
   s.vel[c] += (h * t.inv_mass) * L.force;
   s.angmom[c] += h * L.torque;
   Vec3 p = s.pos[c] + dt * s.vel[c];
@@ -145,6 +145,9 @@ inline void kick_drift(const Model& m, State& s, size_t c, const ClumpType& t) {
     else if (p.y >= width) p.y -= width;
   }
   s.pos[c] = p;
+}
+inline void kick_drift(const Model& m, State& s, size_t c, const ClumpType& t) {
+  kick_drift_by(m, s, c, t, kick_load(m, s, c));
 }
 
 // The general rotation of clump c alone (T = double).
@@ -354,23 +357,13 @@ inline ClumpLoad plain_sphere_load(const Model& m, const State& s, size_t c, siz
 bool first_half_plain_spheres(const Model& m, State& s, size_t c0, size_t c1) {
   const ClumpType* t[4];
   if (c1 - c0 > 4 || !plain_spheres(m, s, c0, c1, t)) return false;
-  const double dt = m.stepping.dt, h = 0.5 * dt;
-  const double width = m.domain.periodic_y ? m.domain.width : 0.0;
   for (size_t c = c0; c < c1; ++c) {
     const ClumpType& ty = *t[c - c0];
     const size_t i = static_cast<size_t>(s.clump_first_sphere[c]);
-    const ClumpLoad L = plain_sphere_load(m, s, c, i);  // kick_drift's, in its order
-    s.vel[c] += (h * ty.inv_mass) * L.force;
-    s.angmom[c] += h * L.torque;
-    Vec3 p = s.pos[c] + dt * s.vel[c];
-    if (width > 0) {
-      if (p.y < 0) p.y += width;
-      else if (p.y >= width) p.y -= width;
-    }
-    s.pos[c] = p;
+    kick_drift_by(m, s, c, ty, plain_sphere_load(m, s, c, i));
     s.omega[c] = ty.inv_inertia.x * s.angmom[c];  // first_half_clump's sphere branch
     s.sphere_offset[i] = Vec3{};                  // spheres_clump's lone branch
-    s.sphere_pos[i] = p + Vec3{};
+    s.sphere_pos[i] = s.pos[c] + Vec3{};
   }
   return true;
 }
@@ -378,12 +371,9 @@ bool first_half_plain_spheres(const Model& m, State& s, size_t c0, size_t c1) {
 bool second_half_plain_spheres(const Model& m, State& s, size_t c0, size_t c1) {
   const ClumpType* t[4];
   if (c1 - c0 > 4 || !plain_spheres(m, s, c0, c1, t)) return false;
-  const double h = 0.5 * m.stepping.dt;
   for (size_t c = c0; c < c1; ++c) {
     const ClumpType& ty = *t[c - c0];
-    const ClumpLoad L = plain_sphere_load(m, s, c, static_cast<size_t>(s.clump_first_sphere[c]));  // reduce_clump's
-    s.vel[c] += (h * ty.inv_mass) * L.force;  // kick
-    s.angmom[c] += h * L.torque;
+    kick(m, s, c, ty, plain_sphere_load(m, s, c, static_cast<size_t>(s.clump_first_sphere[c])));  // reduce_clump's
     s.omega[c] = ty.inv_inertia.x * s.angmom[c];  // omega_of, isotropic
   }
   return true;
