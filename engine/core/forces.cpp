@@ -2,8 +2,14 @@
 
 #include <omp.h>
 
+#include <algorithm>
+#include <type_traits>
+
 #include "engine/contact/evaluate.h"
+#include "engine/contact/kernels_lanes.h"
+#include "engine/core/integrate.h"
 #include "engine/core/model.h"
+#include "engine/core/pair_geom.h"
 #include "engine/core/state.h"
 #include "engine/core/walls.h"
 
@@ -33,6 +39,92 @@ struct RowSlotChanges {
   std::vector<uint32_t> release;
 };
 
+// A list entry: sphere i of the row, its partner j, the minimum-image d = pos_i - pos_j (m),
+// |d|^2, and its pair slot (0: none).
+struct Entry {
+  uint32_t k, i, j, slot;
+  Vec3 d;
+  double dist2;
+};
+
+// What a near entry's contact gave: the force on i (N), the torque on i to sum in the row
+// (cross(li, F) + M), the torque on j (where stored), the new history, and whether it acts.
+struct EntryResult {
+  Vec3 F, torque_i, tj;
+  contact::History h;
+  bool act = false;
+};
+
+// The entry's distance test: beyond reach (or coincident), it frees its slot and is done.
+// Returns true for such a far entry; otherwise fills e for the contact.
+inline bool far_entry(const State& s, size_t i, uint32_t k, const Vec3& pi, double ri, double range, double width,
+                      bool springs, NeighbourList& nb, RowSlotChanges& changes, Entry& e) {
+  PairSlots& ps = nb.slots;
+  const uint32_t j = nb.j[k];
+  const double rj = s.sphere_radius[j];
+  Vec3 d = pi - s.sphere_pos[j];
+  d.y = min_image(d.y, width);
+  const double dist2 = norm2(d), sum = ri + rj;
+  const uint32_t slot = ps.of[k];  // a slot: touching or bonded
+  if (dist2 >= (sum + range) * (sum + range) || dist2 <= 0) {
+    if (slot) {
+      nb.touching[k] = 0;
+      ps.of[k] = 0;
+      changes.release.push_back(slot);
+      if (springs) nb.roll[k] = {};
+    }
+    return true;
+  }
+  e = {k, static_cast<uint32_t>(i), j, slot, d, dist2};
+  return false;
+}
+
+inline PairSide side_of(const State& s, size_t sphere, int clump) {
+  const size_t c = static_cast<size_t>(clump);
+  return {s.vel[c], s.omega[c], s.sphere_offset[sphere], s.sphere_radius[sphere], s.clump_contact[c].mass};
+}
+
+// The contact of a near entry by the law's scalar path.
+template <class Eval>
+inline void near_entry(const Model& m, NeighbourList& nb, const State& s, const Entry& e, bool springs, bool store_tj,
+                       const Eval& eval, EntryResult& r) {
+  const int ci = s.sphere_clump[e.i], cj = s.sphere_clump[e.j];
+  const ClumpContactParams& ti = s.clump_contact[static_cast<size_t>(ci)];
+  const ClumpContactParams& tj = s.clump_contact[static_cast<size_t>(cj)];
+  Vec3 li, lj;
+  const contact::Geom g = pair_geom(e.d, e.dist2, side_of(s, e.i, ci), side_of(s, e.j, cj), m.stepping.dt, li, lj);
+  Vec3 M;
+  r.h = e.slot ? nb.slots.hist[e.slot - 1] : contact::History{};
+  r.act = eval(m.pair(ti.material, tj.material), g, g.Rstar, r.h, springs ? &nb.roll[e.k] : nullptr, r.F, M);
+  if (r.act) {
+    r.torque_i = cross(li, r.F) + M;
+    if (store_tj) r.tj = cross(lj, -r.F) - M;  // else M == 0: recomputed in the gather
+  }
+}
+
+// A near entry's result into the row's sums (in entry order) and its slot.
+inline void apply_entry(NeighbourList& nb, const Entry& e, const EntryResult& r, bool store_tj, Vec3& Fi, Vec3& Ti,
+                        RowSlotChanges& changes) {
+  PairSlots& ps = nb.slots;
+  nb.touching[e.k] = r.act ? 1 : 0;
+  if (r.act) {
+    Fi += r.F;
+    Ti += r.torque_i;
+    if (store_tj) nb.tj[e.k] = r.tj;
+  }
+  if (r.act || r.h.bonded) {  // keeps (or takes) a slot
+    if (e.slot) {
+      ps.hist[e.slot - 1] = r.h;
+      if (r.act) ps.f[e.slot - 1] = r.F;
+    } else {
+      changes.take.push_back({e.k, r.h, r.act ? r.F : Vec3{}});
+    }
+  } else if (e.slot) {  // let go: its history is clear now
+    ps.of[e.k] = 0;
+    changes.release.push_back(e.slot);
+  }
+}
+
 // Sphere-sphere contacts of row i of the neighbour list. The force and torque on sphere i are
 // summed here in row order (into sphere_force/torque[i]); the force on j (-f) is left in the
 // entry's slot for the gather (and the torque on j, where it is stored). Entries that do not
@@ -42,9 +134,6 @@ struct RowSlotChanges {
 template <class Eval>
 void pair_row(const Model& m, State& s, size_t i, double width, const Eval& eval, RowSlotChanges& changes) {
   NeighbourList& nb = s.nb;
-  PairSlots& ps = nb.slots;
-  const int ci = s.sphere_clump[i];
-  const ClumpContactParams& ti = s.clump_contact[static_cast<size_t>(ci)];
   const double ri = s.sphere_radius[i];
   const Vec3 pi = s.sphere_pos[i];
   const double range = m.interaction_range;
@@ -52,61 +141,109 @@ void pair_row(const Model& m, State& s, size_t i, double width, const Eval& eval
   const bool store_tj = !nb.tj.empty();   // a rolling model or Stepping::store_pair_torque
   Vec3 Fi, Ti;
   for (uint32_t k = nb.start[i]; k < nb.start[i + 1]; ++k) {
-    const uint32_t j = nb.j[k];
-    const double rj = s.sphere_radius[j];
-    Vec3 d = pi - s.sphere_pos[j];
-    d.y = min_image(d.y, width);
-    const double dist2 = norm2(d), sum = ri + rj;
-    const uint32_t slot = ps.of[k];  // a slot: touching or bonded
-    if (dist2 >= (sum + range) * (sum + range) || dist2 <= 0) {
-      if (slot) {
-        nb.touching[k] = 0;
-        ps.of[k] = 0;
-        changes.release.push_back(slot);
-        if (springs) nb.roll[k] = {};
-      }
-      continue;
-    }
-    const int cj = s.sphere_clump[j];
-    const ClumpContactParams& tj = s.clump_contact[static_cast<size_t>(cj)];
-    const double dist = std::sqrt(dist2);
-    contact::Geom g;
-    g.n = (1.0 / dist) * d;
-    g.overlap = sum - dist;
-    const Vec3 li = -(ri - 0.5 * g.overlap) * g.n;  // sphere i centre -> contact point
-    const Vec3 lj = (rj - 0.5 * g.overlap) * g.n;   // sphere j centre (image) -> contact point
-    const Vec3 vi = s.vel[ci] + cross(s.omega[ci], s.sphere_offset[i] + li);
-    const Vec3 vj = s.vel[cj] + cross(s.omega[cj], s.sphere_offset[j] + lj);
-    const Vec3 vr = vi - vj;
-    g.vn = dot(vr, g.n);
-    g.vt = vr - g.vn * g.n;
-    g.w_rel = s.omega[ci] - s.omega[cj];
-    g.Rstar = ri * rj / sum;
-    g.mstar = ti.mass * tj.mass / (ti.mass + tj.mass);
-    g.dt = m.stepping.dt;
-    Vec3 F, M;
-    contact::History h = slot ? ps.hist[slot - 1] : contact::History{};
-    const bool act = eval(m.pair(ti.material, tj.material), g, g.Rstar, h, springs ? &nb.roll[k] : nullptr, F, M);
-    nb.touching[k] = act ? 1 : 0;
-    if (act) {
-      Fi += F;
-      Ti += cross(li, F) + M;
-      if (store_tj) nb.tj[k] = cross(lj, -F) - M;  // else M == 0: recomputed in the gather
-    }
-    if (act || h.bonded) {  // keeps (or takes) a slot
-      if (slot) {
-        ps.hist[slot - 1] = h;
-        if (act) ps.f[slot - 1] = F;
-      } else {
-        changes.take.push_back({k, h, act ? F : Vec3{}});
-      }
-    } else if (slot) {  // let go: its history is clear now
-      ps.of[k] = 0;
-      changes.release.push_back(slot);
-    }
+    Entry e;
+    if (far_entry(s, i, k, pi, ri, range, width, springs, nb, changes, e)) continue;
+    EntryResult r;
+    near_entry(m, nb, s, e, springs, store_tj, eval, r);
+    apply_entry(nb, e, r, store_tj, Fi, Ti, changes);
   }
   s.sphere_force[i] = Fi;
   s.sphere_torque[i] = Ti;
+}
+
+// The near entries of a block of rows, and their contacts' results.
+struct NearEntries {
+  std::vector<Entry> e;
+  std::vector<EntryResult> r;
+  std::vector<uint32_t> row_end;  // per row of the block: one past its last near entry
+};
+
+// Rows i0 .. i1 - 1 as pair_row, but the near entries' contacts four at a time in AVX2 lanes
+// (the fast JKR law, kernels_lanes.h; no rolling springs, no stored pair torques): first every
+// row's distance tests, then the contacts (a lane the lanes do not take, by the scalar path),
+// then every row's sums and slots in entry order, so the same bits as pair_row row by row.
+template <class Eval>
+__attribute__((target("avx2"))) void pair_rows_lanes(const Model& m, State& s, size_t i0, size_t i1, double width,
+                                                     const Eval& eval, RowSlotChanges& changes, NearEntries& near) {
+  using namespace contact::lanes;
+  NeighbourList& nb = s.nb;
+  const double range = m.interaction_range;
+  near.e.clear();
+  near.row_end.clear();
+  for (size_t i = i0; i < i1; ++i) {
+    const double ri = s.sphere_radius[i];
+    const Vec3 pi = s.sphere_pos[i];
+    for (uint32_t k = nb.start[i]; k < nb.start[i + 1]; ++k) {
+      Entry e;
+      if (!far_entry(s, i, k, pi, ri, range, width, false, nb, changes, e)) near.e.push_back(e);
+    }
+    near.row_end.push_back(static_cast<uint32_t>(near.e.size()));
+  }
+  const size_t n = near.e.size();
+  near.r.resize(n);
+  const PairSlots& ps = nb.slots;
+  for (size_t q0 = 0; q0 < n; q0 += 4) {
+    const size_t lanes = std::min<size_t>(4, n - q0);
+    const Entry* e[4];
+    size_t ci[4], cj[4];
+    const contact::PairParams* p[4];
+    contact::History h[4];
+    M4 ok{};
+    for (size_t l = 0; l < 4; ++l) {
+      e[l] = &near.e[q0 + (l < lanes ? l : 0)];  // a short group repeats its first entry
+      ci[l] = static_cast<size_t>(s.sphere_clump[e[l]->i]);
+      cj[l] = static_cast<size_t>(s.sphere_clump[e[l]->j]);
+      p[l] = &m.pair(s.clump_contact[ci[l]].material, s.clump_contact[cj[l]].material);
+      h[l] = e[l]->slot ? ps.hist[e[l]->slot - 1] : contact::History{};
+      ok[l] = l < lanes && (h[l].bonded & 1u) && p[l]->gamma > 0 && p[l]->jkr_c > 0 && p[l]->jkr_k > 0 ? -1 : 0;
+    }
+    PairLanesIn in;
+    in.d = gather4x3([&](int l) { return e[l]->d; });
+    in.dist2 = gather4([&](int l) { return e[l]->dist2; });
+    in.ri = gather4([&](int l) { return s.sphere_radius[e[l]->i]; });
+    in.rj = gather4([&](int l) { return s.sphere_radius[e[l]->j]; });
+    in.vel_i = gather4x3([&](int l) { return s.vel[ci[l]]; });
+    in.omega_i = gather4x3([&](int l) { return s.omega[ci[l]]; });
+    in.off_i = gather4x3([&](int l) { return s.sphere_offset[e[l]->i]; });
+    in.vel_j = gather4x3([&](int l) { return s.vel[cj[l]]; });
+    in.omega_j = gather4x3([&](int l) { return s.omega[cj[l]]; });
+    in.off_j = gather4x3([&](int l) { return s.sphere_offset[e[l]->j]; });
+    in.mass_i = gather4([&](int l) { return s.clump_contact[ci[l]].mass; });
+    in.mass_j = gather4([&](int l) { return s.clump_contact[cj[l]].mass; });
+    in.Estar = gather4([&](int l) { return p[l]->Estar; });
+    in.Gstar = gather4([&](int l) { return p[l]->Gstar; });
+    in.beta = gather4([&](int l) { return p[l]->beta; });
+    in.mu = gather4([&](int l) { return p[l]->mu; });
+    in.gamma = gather4([&](int l) { return p[l]->gamma; });
+    in.jkr_c = gather4([&](int l) { return p[l]->jkr_c; });
+    in.jkr_k = gather4([&](int l) { return p[l]->jkr_k; });
+    in.tangential = gather4x3([&](int l) { return h[l].tangential; });
+    in.aux = gather4([&](int l) { return static_cast<double>(h[l].aux); });
+    in.ok = ok;
+    in.dt = m.stepping.dt;
+    PairLanesOut out;
+    jkr_visco_mindlin4(in, out);
+    for (size_t l = 0; l < lanes; ++l) {
+      EntryResult& r = near.r[q0 + l];
+      if (!out.ok[l]) {  // not a lane's case: the scalar path
+        near_entry(m, nb, s, *e[l], false, false, eval, r);
+        continue;
+      }
+      r.F = {out.F.x[l], out.F.y[l], out.F.z[l]};
+      r.torque_i = {out.torque_i.x[l], out.torque_i.y[l], out.torque_i.z[l]};
+      r.h = h[l];
+      r.h.tangential = {out.tangential.x[l], out.tangential.y[l], out.tangential.z[l]};
+      r.h.aux = static_cast<float>(out.sqrt_a[l]);
+      r.act = true;
+    }
+  }
+  size_t q = 0;
+  for (size_t i = i0; i < i1; ++i) {
+    Vec3 Fi, Ti;
+    for (const size_t end = near.row_end[i - i0]; q < end; ++q) apply_entry(nb, near.e[q], near.r[q], false, Fi, Ti, changes);
+    s.sphere_force[i] = Fi;
+    s.sphere_torque[i] = Ti;
+  }
 }
 
 // The torque on sphere j (N m, about its centre) of the force -f that the row's sphere i exerts
@@ -209,6 +346,15 @@ WallOwnership wall_sphere(const Model& m, State& s, size_t i, Vec3& F, Vec3& T, 
   return any ? WallOwnership::Take : WallOwnership::Keep;
 }
 
+// Whether the rows take pair_rows_lanes: the fast JKR law, no rolling springs, no stored pair
+// torques, AVX2, and Stepping::contact_lanes.
+template <class Eval>
+bool use_lanes(const Model& m, const NeighbourList& nb) {
+  if constexpr (std::is_same_v<Eval, FastEval<contact::FastKind::JkrViscoMindlin>>)
+    return m.stepping.contact_lanes && nb.roll.empty() && nb.tj.empty() && cpu_has_avx2();
+  return false;
+}
+
 // Every thread of the team calls this: rows, the pair slots handed out by one thread, gather,
 // then the changes of wall-slot ownership collected and applied by one thread.
 //
@@ -227,8 +373,16 @@ void contacts_team(const Model& m, State& s, const Eval& eval) {
   NeighbourList& nb = s.nb;
   {
     RowSlotChanges changes;
+    if (use_lanes<Eval>(m, nb)) {
+      NearEntries near;
+      constexpr size_t kRows = 32;  // rows per block: its near entries stay in L1
 #pragma omp for schedule(static) nowait
-    for (size_t i = 0; i < n; ++i) pair_row(m, s, i, width, eval, changes);
+      for (size_t b = 0; b < (n + kRows - 1) / kRows; ++b)
+        pair_rows_lanes(m, s, b * kRows, std::min(n, (b + 1) * kRows), width, eval, changes, near);
+    } else {
+#pragma omp for schedule(static) nowait
+      for (size_t i = 0; i < n; ++i) pair_row(m, s, i, width, eval, changes);
+    }
     if (!changes.take.empty() || !changes.release.empty()) {
 #pragma omp critical(spreadlab_pair_slots)
       {

@@ -76,6 +76,10 @@ struct Stepping {
   // law has no rolling model, instead of recomputing it in the gather: the same bits either way
   // (tests/core/test_forces.cpp), 1-5 % faster, 70 B per sphere more (docs/performance.md).
   bool store_pair_torque = false;
+  // Evaluate the sphere-sphere contacts of the fast JKR law four at a time in AVX2 vector lanes
+  // where the CPU has AVX2 (engine/contact/kernels_lanes.h): the same bits as one at a time
+  // (tests/core/test_pair_lanes.cpp); false = one at a time always (for those tests).
+  bool contact_lanes = true;
 };
 
 struct Model {

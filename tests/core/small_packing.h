@@ -25,6 +25,7 @@ struct PackingSpec {
   // general clump path, not the lone sphere's (ClumpType::lone_at_origin needs +0)
   bool general_sphere_path = false;
   double skin = 0;  // m, Verlet skin (0: the engine's default, 0.4 x the smallest radius)
+  bool contact_lanes = true;  // Stepping::contact_lanes
 };
 
 inline std::unique_ptr<World> small_packing(const PackingSpec& spec) {
@@ -52,6 +53,7 @@ inline std::unique_ptr<World> small_packing(const PackingSpec& spec) {
   m.planes.push_back({{L, 0, 0}, {-1, 0, 0}, 0});
   m.stepping.dt = 0.25 * rayleigh_time(r_min, mat);
   m.stepping.skin = spec.skin;
+  m.stepping.contact_lanes = spec.contact_lanes;
   auto world = std::make_unique<World>(std::move(m));
   World& w = *world;
   std::mt19937_64 rng(spec.seed);
