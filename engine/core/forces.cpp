@@ -349,10 +349,9 @@ WallOwnership wall_sphere(const Model& m, State& s, size_t i, Vec3& F, Vec3& T, 
 // Whether the rows take pair_rows_lanes: the fast JKR law, no rolling springs, no stored pair
 // torques, AVX2, and Stepping::contact_lanes.
 template <class Eval>
-bool use_lanes(const Model& m, const NeighbourList& nb) {
-  if constexpr (std::is_same_v<Eval, FastEval<contact::FastKind::JkrViscoMindlin>>)
-    return m.stepping.contact_lanes && nb.roll.empty() && nb.tj.empty() && cpu_has_avx2();
-  return false;
+constexpr bool has_lanes = std::is_same_v<Eval, FastEval<contact::FastKind::JkrViscoMindlin>>;
+inline bool use_lanes(const Model& m, const NeighbourList& nb) {
+  return m.stepping.contact_lanes && nb.roll.empty() && nb.tj.empty() && cpu_has_avx2();
 }
 
 // Every thread of the team calls this: rows, the pair slots handed out by one thread, gather,
@@ -373,13 +372,17 @@ void contacts_team(const Model& m, State& s, const Eval& eval) {
   NeighbourList& nb = s.nb;
   {
     RowSlotChanges changes;
-    if (use_lanes<Eval>(m, nb)) {
-      NearEntries near;
-      constexpr size_t kRows = 32;  // rows per block: its near entries stay in L1
+    bool lanes = false;
+    if constexpr (has_lanes<Eval>) {
+      if ((lanes = use_lanes(m, nb))) {
+        NearEntries near;
+        constexpr size_t kRows = 32;  // rows per block: its near entries stay in L1
 #pragma omp for schedule(static) nowait
-      for (size_t b = 0; b < (n + kRows - 1) / kRows; ++b)
-        pair_rows_lanes(m, s, b * kRows, std::min(n, (b + 1) * kRows), width, eval, changes, near);
-    } else {
+        for (size_t b = 0; b < (n + kRows - 1) / kRows; ++b)
+          pair_rows_lanes(m, s, b * kRows, std::min(n, (b + 1) * kRows), width, eval, changes, near);
+      }
+    }
+    if (!lanes) {
 #pragma omp for schedule(static) nowait
       for (size_t i = 0; i < n; ++i) pair_row(m, s, i, width, eval, changes);
     }

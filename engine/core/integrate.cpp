@@ -332,9 +332,9 @@ void spheres_clump(const Model& m, State& s, size_t c) {
 namespace {
 // A plain sphere: its type's one sphere sits at the centre (+0 in every bit) and its inertia is
 // isotropic, and its offset is +-0 now (set by spheres_clump; contact_load's lone-sphere branch
-// tests the same). Loads re-summed each half-kick: no body forces (stores_clump_load false).
+// tests the same). No body forces: the load is gravity and the sphere's contact force alone.
 inline bool plain_spheres(const Model& m, const State& s, size_t c0, size_t c1, const ClumpType** t) {
-  if (stores_clump_load(m)) return false;
+  if (!m.body_forces.empty()) return false;
   for (size_t c = c0; c < c1; ++c) {
     const ClumpType& ty = m.types[static_cast<size_t>(s.clump_type[c])];
     if (!ty.lone_at_origin || !ty.isotropic) return false;
@@ -371,9 +371,15 @@ bool first_half_plain_spheres(const Model& m, State& s, size_t c0, size_t c1) {
 bool second_half_plain_spheres(const Model& m, State& s, size_t c0, size_t c1) {
   const ClumpType* t[4];
   if (c1 - c0 > 4 || !plain_spheres(m, s, c0, c1, t)) return false;
+  const bool stores = stores_clump_load(m);
   for (size_t c = c0; c < c1; ++c) {
     const ClumpType& ty = *t[c - c0];
-    kick(m, s, c, ty, plain_sphere_load(m, s, c, static_cast<size_t>(s.clump_first_sphere[c])));  // reduce_clump's
+    const ClumpLoad L = plain_sphere_load(m, s, c, static_cast<size_t>(s.clump_first_sphere[c]));  // reduce_clump's
+    if (stores) {  // for the first half-kick's kick_load (a block with a multi-sphere clump)
+      s.force[c] = L.force;
+      s.torque[c] = L.torque;
+    }
+    kick(m, s, c, ty, L);
     s.omega[c] = ty.inv_inertia.x * s.angmom[c];  // omega_of, isotropic
   }
   return true;

@@ -97,6 +97,8 @@ struct Model {
   // pair_params[i * n + j] for materials i, j (symmetric), derived by finalize().
   std::vector<contact::PairParams> pair_params;
   double interaction_range = 0;  // m, largest separation at which a bond/bridge still acts
+  bool compound_types = false;   // a type that is not a plain sphere (several spheres, or one off
+                                 // its centre): stores_clump_load (finalize)
   double liquid_volume = 0;      // m^3 per contact (capillary effect), copied into pair_params
   double rolling_eta = 0.3;      // -, rolling viscous damping ratio (epsd)
   struct FrictionOverride {
@@ -121,10 +123,12 @@ struct Model {
 // torque cannot be recomputed from the force alone; otherwise only when asked for.
 inline bool stores_pair_torque(const Model& m) { return m.law.rolling != nullptr || m.stepping.store_pair_torque; }
 // Whether the clumps keep their force and torque from one step's sums to the next step's first
-// half-kick (State::force, torque; 48 B per clump): only with body forces, which depend on the
-// velocity at the time of the sums (the second half-kick then changes it). Without them the
-// first half-kick sums its spheres' forces again, in the same operations: the same bits.
-inline bool stores_clump_load(const Model& m) { return !m.body_forces.empty(); }
+// half-kick (State::force, torque; 48 B per clump): with body forces, which depend on the
+// velocity at the time of the sums (the second half-kick then changes it), and with multi-sphere
+// clumps, whose sums (a loop over their spheres with a cross product each) cost more than the
+// 48 B (session 20: clumps-paper-lite ~4 % faster). A system of plain spheres alone sums them
+// again in the first half-kick, in the same operations: the same bits either way.
+inline bool stores_clump_load(const Model& m) { return !m.body_forces.empty() || m.compound_types; }
 
 // Effective pair parameters for materials a and b (physics.md section 3); restitution,
 // friction, rolling friction: the mean of the two; gamma: sqrt(gamma_a gamma_b).

@@ -147,7 +147,7 @@ void permute_clumps(const Model& m, State& s, const std::vector<uint32_t>& order
   gather(s.vel, order);
   gather(s.angmom, order);
   gather(s.omega, order);
-  if (!s.force.empty()) {  // stored only with body forces (stores_clump_load)
+  if (!s.force.empty()) {  // stored only where stores_clump_load
     gather(s.force, order);
     gather(s.torque, order);
   }

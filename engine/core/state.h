@@ -43,7 +43,8 @@ struct State {
   std::vector<Vec3> angmom;             // kg m^2/s, angular momentum, world frame (integrate)
   std::vector<Vec3> omega;              // rad/s, angular velocity, world frame (integrate)
   // N, total force incl. gravity, and N m, torque about the centre of mass (reduce_to_clumps),
-  // kept for the next first half-kick only where stores_clump_load (body forces); else empty
+  // kept for the next first half-kick only where stores_clump_load (body forces, multi-sphere
+  // clumps); else empty
   std::vector<Vec3> force;
   std::vector<Vec3> torque;
   // copies of each clump's type's mass and material for the contacts (World::prepare,

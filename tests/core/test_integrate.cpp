@@ -255,8 +255,12 @@ TEST(Integrate, TwoClumpsInVectorLanesGetTheBitsOfOneAtATime) {
 // both signs (and -0), velocities and spins as small as a step's kicks (so that a rounding of
 // the kick shows), periodic in y so that the wrap is taken, 300 steps. They decline
 // (returning false, changing nothing) for a block with a dimer, with a sphere whose centre is
-// -0 (the general path), or under a body force (the loads are then stored).
-TEST(Integrate, PlainSpheresGetTheBitsOfTheGeneralStages) {
+// -0 (the general path), or under a body force. Both with multi-sphere types in the model (the
+// loads kept between the half-kicks) and without (re-summed).
+namespace {
+// compound: the model also has a dimer and a -0-centred sphere (clumps 10, 11), so that the loads
+// are kept between the half-kicks (stores_clump_load); else only plain spheres (re-summed)
+void plain_spheres_case(bool compound) {
   Model m = free_body_model(2e-8);
   m.stepping.gravity = {0, 0, -9.81};
   m.domain.periodic_y = true;
@@ -268,6 +272,7 @@ TEST(Integrate, PlainSpheresGetTheBitsOfTheGeneralStages) {
   iso.shape = make_clump_template({{{0, 0, 0}, 9e-6}}, "iso");
   iso.shape.centres[0].x = -0.0;
   m.types = {ball, big, dimer, iso};
+  if (!compound) m.types = {ball, big};
   World w(m);
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -276,12 +281,13 @@ TEST(Integrate, PlainSpheresGetTheBitsOfTheGeneralStages) {
                 {1e-6 * u(rng), 2e-6 * u(rng), 1e-6 * u(rng)}, {1e-4 * u(rng), 1e-4 * u(rng), 1e-4 * u(rng)});
   w.state().pos[0].y = 59.999e-6;  // crosses y = W in its first steps
   w.state().vel[0].y = 1.0;
-  w.add_clump(2, {500e-6, 0, 50e-6}, Quat{}, {}, {});   // 10: a dimer
-  w.add_clump(3, {540e-6, 0, 50e-6}, Quat{}, {}, {});   // 11: the -0 centre
+  w.add_clump(compound ? 2 : 0, {500e-6, 0, 50e-6}, Quat{}, {}, {});  // 10: a dimer
+  w.add_clump(compound ? 3 : 0, {540e-6, 0, 50e-6}, Quat{}, {}, {});  // 11: the -0 centre
   w.add_clump(0, {580e-6, 0, 50e-6}, Quat{}, {}, {});   // 12, 13: spheres with them
   w.add_clump(0, {620e-6, 0, 50e-6}, Quat{}, {}, {});
   w.prepare();
   const Model& md = w.model();
+  ASSERT_EQ(stores_clump_load(md), compound);
   State gen = w.state(), lean = w.state();
   auto same = [](const auto& a, const auto& b) { return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof a[0]) == 0; };
   auto contact_forces = [&](State& s, int step) {
@@ -293,10 +299,6 @@ TEST(Integrate, PlainSpheresGetTheBitsOfTheGeneralStages) {
   };
   int wraps = 0;
   for (int step = 0; step < 300; ++step) {
-    const std::mt19937_64 keep = rng;
-    contact_forces(gen, step);
-    rng = keep;
-    contact_forces(lean, step);
     const double y0 = gen.pos[0].y;
     first_half_clumps(md, gen, 0, 4);
     first_half_clumps(md, gen, 4, 8);
@@ -308,12 +310,19 @@ TEST(Integrate, PlainSpheresGetTheBitsOfTheGeneralStages) {
     ASSERT_TRUE(same(gen.pos, lean.pos) && same(gen.vel, lean.vel) && same(gen.angmom, lean.angmom)) << "first half, step " << step;
     ASSERT_TRUE(same(gen.omega, lean.omega) && same(gen.sphere_pos, lean.sphere_pos) &&
                 same(gen.sphere_offset, lean.sphere_offset)) << "first half, step " << step;
+    // the contact stage's forces, the same in both (as a step computes them between its halves,
+    // so that a load kept from the sums, kick_load's, is that of the spheres' forces)
+    const std::mt19937_64 keep = rng;
+    contact_forces(gen, step);
+    rng = keep;
+    contact_forces(lean, step);
     for (size_t c = 0; c < 10; ++c) second_half_clump(md, gen, c, reduce_clump(md, gen, c));
     ASSERT_TRUE(second_half_plain_spheres(md, lean, 0, 4) && second_half_plain_spheres(md, lean, 4, 8) &&
                 second_half_plain_spheres(md, lean, 8, 10));
     ASSERT_TRUE(same(gen.vel, lean.vel) && same(gen.angmom, lean.angmom) && same(gen.omega, lean.omega)) << "second half, step " << step;
   }
   EXPECT_GT(wraps, 0);  // the periodic wrap was exercised
+  if (!compound) return;
   // the blocks it must decline, leaving the state as it was
   const State before = lean;
   EXPECT_FALSE(first_half_plain_spheres(md, lean, 10, 14));  // a dimer
@@ -326,4 +335,10 @@ TEST(Integrate, PlainSpheresGetTheBitsOfTheGeneralStages) {
   EXPECT_FALSE(first_half_plain_spheres(mb, lean, 12, 14));
   EXPECT_FALSE(second_half_plain_spheres(mb, lean, 12, 14));
   EXPECT_TRUE(first_half_plain_spheres(md, lean, 12, 14));
+}
+}  // namespace
+
+TEST(Integrate, PlainSpheresGetTheBitsOfTheGeneralStages) {
+  plain_spheres_case(true);
+  plain_spheres_case(false);
 }
