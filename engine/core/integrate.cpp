@@ -132,11 +132,20 @@ inline void rotate_clump(double h, double dt, const T& ix, const T& iy, const T&
 // A clump whose rotation is the general one (not a sphere, not isotropic).
 inline bool general_rotation(const ClumpType& t) { return !t.isotropic; }
 
+// The model's constants of the kicks, read once per block of clumps (a store to the state's
+// doubles may alias the model's, so the compiler would load them again for every clump).
+struct KickConsts {
+  double dt, h, width;  // s; s, dt / 2; m, the periodic width (0 = not periodic)
+  Vec3 gravity;         // m/s^2
+  explicit KickConsts(const Model& m)
+      : dt(m.stepping.dt), h(0.5 * m.stepping.dt), width(m.domain.periodic_y ? m.domain.width : 0.0),
+        gravity(m.stepping.gravity) {}
+};
+
 // The kick and drift of clump c: everything of first_half_clump but the orientation.
 // (L: its load, kick_load's)
-inline void kick_drift_by(const Model& m, State& s, size_t c, const ClumpType& t, const ClumpLoad& L) {
-  const double dt = m.stepping.dt, h = 0.5 * dt;
-  const double width = m.domain.periodic_y ? m.domain.width : 0.0;
+inline void kick_drift_by(const KickConsts& k, State& s, size_t c, const ClumpType& t, const ClumpLoad& L) {
+  const double dt = k.dt, h = k.h, width = k.width;
   s.vel[c] += (h * t.inv_mass) * L.force;
   s.angmom[c] += h * L.torque;
   Vec3 p = s.pos[c] + dt * s.vel[c];
@@ -147,7 +156,7 @@ inline void kick_drift_by(const Model& m, State& s, size_t c, const ClumpType& t
   s.pos[c] = p;
 }
 inline void kick_drift(const Model& m, State& s, size_t c, const ClumpType& t) {
-  kick_drift_by(m, s, c, t, kick_load(m, s, c));
+  kick_drift_by(KickConsts(m), s, c, t, kick_load(m, s, c));
 }
 
 // The general rotation of clump c alone (T = double).
@@ -266,10 +275,12 @@ bool first_half_clump_quad(const Model& m, State& s, size_t c) {
 }
 
 // The second half-kick of clump c's momenta.
-inline void kick(const Model& m, State& s, size_t c, const ClumpType& t, const ClumpLoad& L) {
-  const double h = 0.5 * m.stepping.dt;
+inline void kick_by(double h, State& s, size_t c, const ClumpType& t, const ClumpLoad& L) {
   s.vel[c] += (h * t.inv_mass) * L.force;
   s.angmom[c] += h * L.torque;
+}
+inline void kick(const Model& m, State& s, size_t c, const ClumpType& t, const ClumpLoad& L) {
+  kick_by(0.5 * m.stepping.dt, s, c, t, L);
 }
 
 void second_half_clump(const Model& m, State& s, size_t c, const ClumpLoad& L) {
@@ -331,23 +342,22 @@ void spheres_clump(const Model& m, State& s, size_t c) {
 
 namespace {
 // A plain sphere: its type's one sphere sits at the centre (+0 in every bit) and its inertia is
-// isotropic, and its offset is +-0 now (set by spheres_clump; contact_load's lone-sphere branch
-// tests the same). No body forces: the load is gravity and the sphere's contact force alone.
+// isotropic. Its offset is then +-0 whenever a step reads it (add_clump rotates +0, and
+// spheres_clump, which prepare runs, writes +0), so contact_load takes its lone-sphere branch;
+// no body forces: the load is gravity and the sphere's contact force alone.
 inline bool plain_spheres(const Model& m, const State& s, size_t c0, size_t c1, const ClumpType** t) {
   if (!m.body_forces.empty()) return false;
   for (size_t c = c0; c < c1; ++c) {
     const ClumpType& ty = m.types[static_cast<size_t>(s.clump_type[c])];
     if (!ty.lone_at_origin || !ty.isotropic) return false;
-    const Vec3& o = s.sphere_offset[static_cast<size_t>(s.clump_first_sphere[c])];
-    if (!(o.x == 0 && o.y == 0 && o.z == 0)) return false;
     t[c - c0] = &ty;
   }
   return true;
 }
 
 // contact_load of a plain sphere: gravity and the sphere's force, +0 plus its torque
-inline ClumpLoad plain_sphere_load(const Model& m, const State& s, size_t c, size_t i) {
-  Vec3 F = s.clump_contact[c].mass * m.stepping.gravity, T;
+inline ClumpLoad plain_sphere_load(const KickConsts& k, const State& s, size_t c, size_t i) {
+  Vec3 F = s.clump_contact[c].mass * k.gravity, T;
   F += s.sphere_force[i];
   T += s.sphere_torque[i];
   return {F, T};
@@ -357,10 +367,11 @@ inline ClumpLoad plain_sphere_load(const Model& m, const State& s, size_t c, siz
 bool first_half_plain_spheres(const Model& m, State& s, size_t c0, size_t c1) {
   const ClumpType* t[4];
   if (c1 - c0 > 4 || !plain_spheres(m, s, c0, c1, t)) return false;
+  const KickConsts k(m);
   for (size_t c = c0; c < c1; ++c) {
     const ClumpType& ty = *t[c - c0];
     const size_t i = static_cast<size_t>(s.clump_first_sphere[c]);
-    kick_drift_by(m, s, c, ty, plain_sphere_load(m, s, c, i));
+    kick_drift_by(k, s, c, ty, plain_sphere_load(k, s, c, i));
     s.omega[c] = ty.inv_inertia.x * s.angmom[c];  // first_half_clump's sphere branch
     s.sphere_offset[i] = Vec3{};                  // spheres_clump's lone branch
     s.sphere_pos[i] = s.pos[c] + Vec3{};
@@ -372,14 +383,15 @@ bool second_half_plain_spheres(const Model& m, State& s, size_t c0, size_t c1) {
   const ClumpType* t[4];
   if (c1 - c0 > 4 || !plain_spheres(m, s, c0, c1, t)) return false;
   const bool stores = stores_clump_load(m);
+  const KickConsts k(m);
   for (size_t c = c0; c < c1; ++c) {
     const ClumpType& ty = *t[c - c0];
-    const ClumpLoad L = plain_sphere_load(m, s, c, static_cast<size_t>(s.clump_first_sphere[c]));  // reduce_clump's
+    const ClumpLoad L = plain_sphere_load(k, s, c, static_cast<size_t>(s.clump_first_sphere[c]));  // reduce_clump's
     if (stores) {  // for the first half-kick's kick_load (a block with a multi-sphere clump)
       s.force[c] = L.force;
       s.torque[c] = L.torque;
     }
-    kick(m, s, c, ty, L);
+    kick_by(k.h, s, c, ty, L);
     s.omega[c] = ty.inv_inertia.x * s.angmom[c];  // omega_of, isotropic
   }
   return true;
