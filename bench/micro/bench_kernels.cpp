@@ -85,13 +85,17 @@ void BM_NeighbourBuild(benchmark::State& st) {
 }
 BENCHMARK(BM_NeighbourBuild)->Unit(benchmark::kMillisecond);
 
+// The force stage; argument 1: the sphere-sphere contacts four at a time in AVX2 lanes
+// (Stepping::contact_lanes, where the CPU has AVX2), 0: one at a time. The same bits either way.
 void BM_ComputeContacts(benchmark::State& st) {
   World& w = *scene5k().world;
-  for (auto _ : st) compute_contacts(w.model(), w.state());
+  Model m = w.model();
+  m.stepping.contact_lanes = st.range(0) != 0;
+  for (auto _ : st) compute_contacts(m, w.state());
   st.counters["spheres/s"] = benchmark::Counter(static_cast<double>(w.state().n_spheres()),
                                                 benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_ComputeContacts)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ComputeContacts)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 void BM_Integrate(benchmark::State& st) {
   World& w = *scene5k().world;
@@ -106,7 +110,10 @@ void BM_Integrate(benchmark::State& st) {
 BENCHMARK(BM_Integrate)->Unit(benchmark::kMicrosecond);
 
 void BM_Step(benchmark::State& st) {
-  World& w = *scene5k().world;
+  // a world of its own: the benchmarks above move the spheres without their forces (BM_Integrate)
+  // and load the springs without moving them, so that stepping their state can blow up
+  static bench::BenchWorld own = bench::make_bench_world("spheres-5k", bench::default_cache_dir());
+  World& w = *own.world;
   for (auto _ : st) w.step();
   st.counters["sphere-steps/s"] = benchmark::Counter(static_cast<double>(w.state().n_spheres()),
                                                      benchmark::Counter::kIsIterationInvariantRate);
