@@ -126,7 +126,7 @@ inline bool stores_pair_torque(const Model& m) { return m.law.rolling != nullptr
 // half-kick (State::force, torque; 48 B per clump): with body forces, which depend on the
 // velocity at the time of the sums (the second half-kick then changes it), and with multi-sphere
 // clumps, whose sums (a loop over their spheres with a cross product each) cost more than the
-// 48 B (session 20: clumps-paper-lite ~4 % faster). A system of plain spheres alone sums them
+// 48 B (session 20: clumps-paper-lite ~2 % faster). A system of plain spheres alone sums them
 // again in the first half-kick, in the same operations: the same bits either way.
 inline bool stores_clump_load(const Model& m) { return !m.body_forces.empty() || m.compound_types; }
 
