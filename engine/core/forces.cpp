@@ -175,7 +175,16 @@ __attribute__((target("avx2"))) void pair_rows_lanes(const Model& m, State& s, s
     const Vec3 pi = s.sphere_pos[i];
     for (uint32_t k = nb.start[i]; k < nb.start[i + 1]; ++k) {
       Entry e;
-      if (!far_entry(s, i, k, pi, ri, range, width, false, nb, changes, e)) near.e.push_back(e);
+      if (!far_entry(s, i, k, pi, ri, range, width, false, nb, changes, e)) {
+        near.e.push_back(e);
+        // what the lanes will read of j's clump: on the way in while the other rows are tested
+        const size_t cj = static_cast<size_t>(s.sphere_clump[e.j]);
+        __builtin_prefetch(&s.vel[cj]);
+        __builtin_prefetch(&s.omega[cj]);
+        __builtin_prefetch(&s.clump_contact[cj]);
+        __builtin_prefetch(&s.sphere_offset[e.j]);
+        if (e.slot) __builtin_prefetch(&nb.slots.hist[e.slot - 1]);
+      }
     }
     near.row_end.push_back(static_cast<uint32_t>(near.e.size()));
   }
