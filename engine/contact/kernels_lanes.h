@@ -1,12 +1,12 @@
 // The sphere-sphere contact of the fast law jkr + viscoelastic_e + mindlin (no rolling, no
 // extras) for four contacts at once, in the four lanes of an AVX2 vector: the geometry from the
-// two spheres' positions and motions (forces.cpp pair_row), the JKR contact radius by the
+// two spheres' positions and motions (engine/core/pair_geom.h), the JKR contact radius by the
 // warm-started Newton iteration (jkr.h), the EDEM damping and the Mindlin spring with its
 // Coulomb limit (kernels.h). Each lane performs the scalar code's operations in the scalar
 // code's order (IEEE operations are exact per lane, and -ffp-contract=off keeps them unfused),
 // so a lane gets the scalar path's bits; branches become selects of both sides, and the Newton
 // iteration runs until every lane has stopped where the scalar loop would (a stopped lane is
-// frozen). Test: tests/contact/test_kernels_lanes.cpp (random contacts against
+// frozen). Test: tests/core/test_pair_lanes.cpp (random contacts against
 // contact::evaluate_fast, bit for bit).
 //
 // Only the common case runs in the lanes: a bonded JKR contact at overlap >= 0 with a warm
