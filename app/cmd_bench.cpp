@@ -13,6 +13,7 @@
 
 #include "app/commands.h"
 #include "bench/scenes.h"
+#include "engine/core/forces.h"
 #include "engine/core/hash.h"
 #include "engine/core/spatial_order.h"
 #include "engine/util/atomic_file.h"
@@ -125,6 +126,7 @@ void add_bench(CLI::App& app) {
     j["settle_wall_seconds"] = bw.settle_wall_seconds;
     j["law"] = w.model().law.description;
     j["order"] = a->order;
+    j["contact_lanes"] = contacts_in_lanes(w.model(), s);  // AVX2 lanes (the same bits either way)
     j["state_hash"] = hash_hex(state_hash(s));
     if (a->json) {
       std::printf("%s\n", j.dump().c_str());
@@ -142,6 +144,7 @@ void add_bench(CLI::App& app) {
                 j["list_entries_per_sphere"].get<double>(), static_cast<long long>(s.nb.builds - builds0));
     std::printf("  %.0f bytes per sphere (state + lists + history), peak RSS %.0f bytes per sphere\n",
                 j["bytes_per_sphere"].get<double>(), j["peak_rss_bytes_per_sphere"].get<double>());
+    std::printf("  sphere-sphere contacts %s\n", j["contact_lanes"].get<bool>() ? "four at a time in AVX2 lanes" : "one at a time");
   });
 }
 

@@ -465,6 +465,10 @@ void compute_contacts_team(const Model& m, State& s) {
   }
 }
 
+bool contacts_in_lanes(const Model& m, const State& s) {
+  return contact::fast_kind(m.law) == contact::FastKind::JkrViscoMindlin && use_lanes(m, s.nb);
+}
+
 void compute_contacts(const Model& m, State& s) {
   if (omp_get_level() > 0) {
     compute_contacts_team(m, s);

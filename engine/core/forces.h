@@ -14,6 +14,10 @@ struct State;
 // Writes nb.slots/tj/touching, sphere_force, sphere_torque, walls. Called inside a
 // parallel region, the team shares the work (every thread must call it); outside, it opens one.
 void compute_contacts(const Model& model, State& state);
+// Whether compute_contacts evaluates the sphere-sphere contacts four at a time in AVX2 lanes
+// (the JKR fast law, no rolling springs or stored pair torques, Stepping::contact_lanes, a CPU
+// with AVX2); the results are the same bits either way.
+bool contacts_in_lanes(const Model& model, const State& state);
 // The total force (N, incl. gravity) and torque (N m, about the centre of mass) on a clump.
 struct ClumpLoad {
   Vec3 force, torque;

@@ -10,10 +10,13 @@ trap 'rm -rf "$work"' EXIT
 out=$("$exe" bench --scene spheres-1k --steps 200 --warmup 20 --threads 2 --json --cache-dir "$work/cache")
 echo "$out"
 fail() { echo "bench_smoke: $*" >&2; exit 1; }
-for key in sphere_steps_per_second sphere_steps_per_cpu_second bytes_per_sphere contacts_per_sphere state_hash; do
+for key in sphere_steps_per_second sphere_steps_per_cpu_second bytes_per_sphere contacts_per_sphere state_hash contact_lanes; do
   grep -q "\"$key\":" <<<"$out" || fail "no $key in the JSON"
 done
 grep -q '"steps":200[,}]' <<<"$out" || fail "steps is not 200"
+# the JKR law's contacts in AVX2 lanes exactly where the CPU has AVX2
+if grep -qw avx2 /proc/cpuinfo; then lanes=true; else lanes=false; fi
+grep -q "\"contact_lanes\":$lanes[,}]" <<<"$out" || fail "contact_lanes is not $lanes on this CPU"
 grep -q '"spheres":1000[,}]' <<<"$out" || fail "spheres is not 1000"
 rate=$(grep -o '"sphere_steps_per_second":[0-9.e+-]*' <<<"$out" | cut -d: -f2)
 awk -v r="$rate" 'BEGIN { exit !(r > 0) }' || fail "sphere_steps_per_second = $rate is not positive"
