@@ -490,9 +490,7 @@ ClumpLoad contact_load(const Model& m, const State& s, size_t c) {
       // cross(o, f) is +-0, and T = +0 + (+-0 + torque) equals +0 + torque bit for bit (a zero
       // torque of either sign gives +0 both ways); only an infinite force (a blow-up the
       // second half-kick reports) would make it NaN instead
-      F += s.sphere_force[first];
-      T += s.sphere_torque[first];
-      return {F, T};
+      return lone_sphere_load(mass, m.stepping.gravity, s.sphere_force[first], s.sphere_torque[first]);
     }
   }
   for (int i = first; i < last; ++i) {

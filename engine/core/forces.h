@@ -22,6 +22,15 @@ bool contacts_in_lanes(const Model& model, const State& state);
 struct ClumpLoad {
   Vec3 force, torque;
 };
+// The load of a clump that is one sphere at its centre (no lever arm): gravity (mass, g) plus
+// the sphere's force f, and +0 plus its torque t (contact_load's lone-sphere branch, and the
+// lean kicks of integrate.cpp: one formula, so the same bits).
+inline ClumpLoad lone_sphere_load(double mass, const Vec3& g, const Vec3& f, const Vec3& t) {
+  Vec3 F = mass * g, T;
+  F += f;
+  T += t;
+  return {F, T};
+}
 // The sums onto clump c of its spheres' contact forces and torques, with gravity and the body
 // forces; kept in State::force/torque where stores_clump_load (model.h).
 ClumpLoad reduce_clump(const Model& model, State& state, size_t c);

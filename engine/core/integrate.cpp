@@ -184,7 +184,7 @@ void first_half_clump(const Model& m, State& s, size_t c) {
   const double dt = m.stepping.dt;
   const ClumpType& t = m.types[static_cast<size_t>(s.clump_type[c])];
   kick_drift(m, s, c, t);
-  if (t.lone_at_origin && t.isotropic) {
+  if (t.plain_sphere()) {
     // a sphere: nothing depends on its orientation (no offset to rotate, omega = L / I), so
     // it is not integrated; quat keeps the value it was inserted with (as LIGGGHTS' and
     // LAMMPS' spheres have none). Saves the rotation, its series and the renormalisation.
@@ -349,18 +349,15 @@ inline bool plain_spheres(const Model& m, const State& s, size_t c0, size_t c1, 
   if (!m.body_forces.empty()) return false;
   for (size_t c = c0; c < c1; ++c) {
     const ClumpType& ty = m.types[static_cast<size_t>(s.clump_type[c])];
-    if (!ty.lone_at_origin || !ty.isotropic) return false;
+    if (!ty.plain_sphere()) return false;
     t[c - c0] = &ty;
   }
   return true;
 }
 
-// contact_load of a plain sphere: gravity and the sphere's force, +0 plus its torque
+// contact_load of a plain sphere (its lone-sphere branch, forces.h lone_sphere_load)
 inline ClumpLoad plain_sphere_load(const KickConsts& k, const State& s, size_t c, size_t i) {
-  Vec3 F = s.clump_contact[c].mass * k.gravity, T;
-  F += s.sphere_force[i];
-  T += s.sphere_torque[i];
-  return {F, T};
+  return lone_sphere_load(s.clump_contact[c].mass, k.gravity, s.sphere_force[i], s.sphere_torque[i]);
 }
 }  // namespace
 

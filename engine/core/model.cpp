@@ -91,7 +91,7 @@ void Model::finalize() {
                        plus_zero(t.shape.centres[0].y) && plus_zero(t.shape.centres[0].z);
     t.d_v = t.shape.d_v();
   }
-  compound_types = std::any_of(types.begin(), types.end(), [](const ClumpType& t) { return !(t.lone_at_origin && t.isotropic); });
+  compound_types = std::any_of(types.begin(), types.end(), [](const ClumpType& t) { return !t.plain_sphere(); });
   if (!body_forces.empty() && !(air.viscosity >= 0 && air.density >= 0 && std::isfinite(air.viscosity) &&
                                 std::isfinite(air.density)))
     throw InputError("air: viscosity and density must be finite and >= 0");

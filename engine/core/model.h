@@ -35,6 +35,8 @@ struct ClumpType {
   Vec3 inv_inertia;          // 1/(kg m^2), per principal axis
   bool isotropic = false;    // the three moments equal (spheres): omega = L / I
   bool lone_at_origin = false;  // one sphere whose centre is +0 in every bit: no rotated offset
+  // a plain sphere: nothing of it depends on its orientation (integrate.cpp's lean kicks)
+  bool plain_sphere() const { return lone_at_origin && isotropic; }
   double d_v = 0;            // m, volume-equivalent diameter (body forces)
 };
 
