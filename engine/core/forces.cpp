@@ -8,6 +8,7 @@
 #include "engine/contact/evaluate.h"
 #include "engine/contact/kernels_lanes.h"
 #include "engine/core/integrate.h"
+#include "engine/core/loop_split.h"
 #include "engine/core/model.h"
 #include "engine/core/pair_geom.h"
 #include "engine/core/state.h"
@@ -357,6 +358,10 @@ WallOwnership wall_sphere(const Model& m, State& s, size_t i, Vec3& F, Vec3& T, 
 
 // Whether the rows take pair_rows_lanes: the fast JKR law, no rolling springs, no stored pair
 // torques, AVX2, and Stepping::contact_lanes.
+// Pair rows per block of the rows' loop (and per call of pair_rows_lanes): a block's near
+// entries stay in L1; the rows' split (StepSplits::rows) counts blocks.
+constexpr size_t kRowBlock = 32;
+
 template <class Eval>
 constexpr bool has_lanes = std::is_same_v<Eval, FastEval<contact::FastKind::JkrViscoMindlin>>;
 inline bool use_lanes(const Model& m, const NeighbourList& nb) {
@@ -366,35 +371,40 @@ inline bool use_lanes(const Model& m, const NeighbourList& nb) {
 // Every thread of the team calls this: rows, the pair slots handed out by one thread, gather,
 // then the changes of wall-slot ownership collected and applied by one thread.
 //
-// The rows are split like every other loop of the step (schedule(static): thread t takes the
-// same contiguous block of spheres in the kicks, the rows and the gather), so a sphere's
+// The rows and the gather take contiguous ranges, as every other loop of the step (thread t
+// takes about the same spheres in the kicks, the rows and the gather), so a sphere's
 // positions, forces and pair slots stay in the cache of the core that wrote them. With
 // schedule(dynamic, 128) the rows went to whichever thread was free and about half of every
 // stage's data crossed between the cores each step: spheres-5k on 2 threads took 131 ns per
 // sphere-step against 84 with the static split (160 on 1 thread; docs/performance.md, session
-// 12). The split does not change a bit (each row sums in its own order; the slots are handed
-// out in entry order).
+// 12). The ranges' cuts follow the threads' measured times (World's StepSplits, loop_split.h);
+// they do not change a bit (each row sums in its own order; the slots are handed out in entry
+// order).
 template <class Eval>
-void contacts_team(const Model& m, State& s, const Eval& eval) {
+void contacts_team(const Model& m, State& s, const Eval& eval, StepSplits* splits) {
   const size_t n = s.n_spheres();
   const double width = m.domain.periodic_y ? m.domain.width : 0.0;
   NeighbourList& nb = s.nb;
+  const int t = omp_get_thread_num(), team = omp_get_num_threads();
+  StepSplits unprepared;  // no splits given: its ranges are the even ones, its times dropped
+  StepSplits& sp = splits ? *splits : unprepared;
   {
     RowSlotChanges changes;
+    const double t0 = loop_clock();
+    const size_t blocks = (n + kRowBlock - 1) / kRowBlock;
+    const auto [b0, b1] = sp.rows.range(t, team, blocks);
     bool lanes = false;
     if constexpr (has_lanes<Eval>) {
       if ((lanes = use_lanes(m, nb))) {
         NearEntries near;
-        constexpr size_t kRows = 32;  // rows per block: its near entries stay in L1
-#pragma omp for schedule(static) nowait
-        for (size_t b = 0; b < (n + kRows - 1) / kRows; ++b)
-          pair_rows_lanes(m, s, b * kRows, std::min(n, (b + 1) * kRows), width, eval, changes, near);
+        for (size_t b = b0; b < b1; ++b)
+          pair_rows_lanes(m, s, b * kRowBlock, std::min(n, (b + 1) * kRowBlock), width, eval, changes, near);
       }
     }
     if (!lanes) {
-#pragma omp for schedule(static) nowait
-      for (size_t i = 0; i < n; ++i) pair_row(m, s, i, width, eval, changes);
+      for (size_t i = b0 * kRowBlock; i < std::min(n, b1 * kRowBlock); ++i) pair_row(m, s, i, width, eval, changes);
     }
+    sp.rows.add_time(t, loop_clock() - t0);
     if (!changes.take.empty() || !changes.release.empty()) {
 #pragma omp critical(spreadlab_pair_slots)
       {
@@ -415,8 +425,9 @@ void contacts_team(const Model& m, State& s, const Eval& eval) {
   std::vector<WallSlots::NewOwner> take;
   std::vector<uint32_t> release;
   const bool store_tj = !nb.tj.empty();  // as pair_row: stored, or recomputed here
-#pragma omp for schedule(static) nowait
-  for (size_t i = 0; i < n; ++i) {
+  const double t0 = loop_clock();
+  const auto [g0, g1] = sp.gather.range(t, team, n);
+  for (size_t i = g0; i < g1; ++i) {
     Vec3 F = s.sphere_force[i], T = s.sphere_torque[i];
     for (uint32_t q = nb.rev_start[i]; q < nb.rev_start[i + 1]; ++q) {
       const uint32_t k = nb.rev_k[q];
@@ -433,6 +444,7 @@ void contacts_team(const Model& m, State& s, const Eval& eval) {
     s.sphere_force[i] = F;
     s.sphere_torque[i] = T;
   }
+  sp.gather.add_time(t, loop_clock() - t0);
   // a sphere reads only its own block, so the pool may change only once every sphere is done
   WallSlots& ws = s.walls;
   if (!take.empty() || !release.empty()) {
@@ -452,16 +464,16 @@ void contacts_team(const Model& m, State& s, const Eval& eval) {
 
 }  // namespace
 
-void compute_contacts_team(const Model& m, State& s) {
+static void compute_contacts_team(const Model& m, State& s, StepSplits* splits) {
   switch (contact::fast_kind(m.law)) {
     case contact::FastKind::JkrViscoMindlin:
-      contacts_team(m, s, FastEval<contact::FastKind::JkrViscoMindlin>{});
+      contacts_team(m, s, FastEval<contact::FastKind::JkrViscoMindlin>{}, splits);
       break;
     case contact::FastKind::HertzViscoMindlin:
-      contacts_team(m, s, FastEval<contact::FastKind::HertzViscoMindlin>{});
+      contacts_team(m, s, FastEval<contact::FastKind::HertzViscoMindlin>{}, splits);
       break;
     default:
-      contacts_team(m, s, GenericEval{m.law});
+      contacts_team(m, s, GenericEval{m.law}, splits);
   }
 }
 
@@ -469,12 +481,12 @@ bool contacts_in_lanes(const Model& m, const State& s) {
   return contact::fast_kind(m.law) == contact::FastKind::JkrViscoMindlin && use_lanes(m, s.nb);
 }
 
-void compute_contacts(const Model& m, State& s) {
+void compute_contacts(const Model& m, State& s, StepSplits* splits) {
   if (omp_get_level() > 0) {
-    compute_contacts_team(m, s);
+    compute_contacts_team(m, s, splits);
   } else {
 #pragma omp parallel
-    compute_contacts_team(m, s);
+    compute_contacts_team(m, s, splits);
   }
 }
 

@@ -10,10 +10,13 @@ namespace spreadlab {
 
 struct Model;
 struct State;
+struct StepSplits;
 
 // Writes nb.slots/tj/touching, sphere_force, sphere_torque, walls. Called inside a
 // parallel region, the team shares the work (every thread must call it); outside, it opens one.
-void compute_contacts(const Model& model, State& state);
+// splits (World's, may be null: even splits): the threads' shares of the pair rows and the
+// gather, and their times there (loop_split.h); they change no result bit.
+void compute_contacts(const Model& model, State& state, StepSplits* splits = nullptr);
 // Whether compute_contacts evaluates the sphere-sphere contacts four at a time in AVX2 lanes
 // (the JKR fast law, no rolling springs or stored pair torques, Stepping::contact_lanes, a CPU
 // with AVX2); the results are the same bits either way.

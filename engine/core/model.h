@@ -82,6 +82,9 @@ struct Stepping {
   // where the CPU has AVX2 (engine/contact/kernels_lanes.h): the same bits as one at a time
   // (tests/core/test_pair_lanes.cpp); false = one at a time always (for those tests).
   bool contact_lanes = true;
+  // Move the cuts between the threads' ranges of the step's loops so that their measured times
+  // even out (engine/core/loop_split.h): the same bits either way; false = even counts.
+  bool balance_threads = true;
 };
 
 struct Model {

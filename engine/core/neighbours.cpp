@@ -16,7 +16,12 @@ struct Grid {
   int n[3];
   bool wrap_y;
   double width;
-  std::vector<uint32_t> cell_start, items;  // counting-sorted sphere indices per cell
+  std::vector<uint32_t> cell_start, items;  // counting-sorted sphere indices per cell (ascending in each)
+  // the items' position, radius and clump in the same order: a cell's candidates are read in
+  // sequence, not gathered from the sphere arrays
+  std::vector<Vec3> pos;
+  std::vector<double> radius;
+  std::vector<int> clump;
 
   int coord(int axis, double v) const {
     int c = static_cast<int>(std::floor((v - lo[axis]) * inv[axis]));
@@ -76,10 +81,21 @@ Grid make_grid(const State& s, double cell, double width, size_t ncells_cap) {
   g.items.resize(s.n_spheres());
   std::vector<uint32_t> fill(g.cell_start.begin(), g.cell_start.end() - 1);
   for (size_t i = 0; i < s.n_spheres(); ++i) g.items[fill[cid[i]]++] = static_cast<uint32_t>(i);
+  g.pos.resize(s.n_spheres());
+  g.radius.resize(s.n_spheres());
+  g.clump.resize(s.n_spheres());
+  for (size_t k = 0; k < g.items.size(); ++k) {
+    const uint32_t i = g.items[k];
+    g.pos[k] = s.sphere_pos[i];
+    g.radius[k] = s.sphere_radius[i];
+    g.clump[k] = s.sphere_clump[i];
+  }
   return g;
 }
 
-// Calls f(j) for every sphere j > i of another clump within the cutoff of i.
+// Calls f(j) for every sphere j > i of another clump within the cutoff of i (in no fixed order:
+// update_neighbours sorts each row). A cell's items ascend, so its candidates j > i are read
+// from its end down to the first j <= i: half of the pairs are not looked at twice.
 template <class F>
 void for_candidates(const Grid& g, const State& s, double extra, double width, size_t i, F&& f) {
   const Vec3& p = s.sphere_pos[i];
@@ -101,12 +117,13 @@ void for_candidates(const Grid& g, const State& s, double extra, double width, s
         const int x = cx + dx;
         if (x < 0 || x >= g.n[0]) continue;
         const size_t c = g.index(x, y, z);
-        for (uint32_t k = g.cell_start[c]; k < g.cell_start[c + 1]; ++k) {
+        for (uint32_t k = g.cell_start[c + 1]; k-- > g.cell_start[c];) {
           const uint32_t j = g.items[k];
-          if (j <= i || s.sphere_clump[j] == ci) continue;
-          Vec3 d = p - s.sphere_pos[j];
+          if (j <= i) break;
+          if (g.clump[k] == ci) continue;
+          Vec3 d = p - g.pos[k];
           d.y = min_image(d.y, width);
-          const double cut = ri + s.sphere_radius[j] + extra;
+          const double cut = ri + g.radius[k] + extra;
           if (norm2(d) < cut * cut) f(j);
         }
       }

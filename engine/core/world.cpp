@@ -1,5 +1,7 @@
 #include "engine/core/world.h"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -7,6 +9,7 @@
 
 #include "engine/core/forces.h"
 #include "engine/core/integrate.h"
+#include "engine/core/loop_split.h"
 #include "engine/core/neighbours.h"
 #include "engine/util/errors.h"
 
@@ -100,11 +103,17 @@ void World::step() {
   const NeighbourList& nb = s.nb;
   const bool check_moves = nb.valid && nb.ref_pos.size() == ns;
   const double width = m.domain.periodic_y ? m.domain.width : 0.0;
+  const int team = par ? omp_get_max_threads() : 1;
+  const bool balance = m.stepping.balance_threads;
+  const size_t quads = (nc + 3) / 4, pairs = (nc + 1) / 2, blocks = (ns + 31) / 32;
+  splits_.first_half.prepare(quads, team, balance);
   double max2 = 0;
-#pragma omp parallel if (par)
+#pragma omp parallel if (par) reduction(max : max2)
   {
-#pragma omp for schedule(static) reduction(max : max2)
-    for (size_t p = 0; p < (nc + 3) / 4; ++p) {  // clumps four at a time (first_half_clump_quad)
+    const int t = omp_get_thread_num();
+    const double t0 = loop_clock();
+    const auto [p0, p1] = splits_.first_half.range(t, omp_get_num_threads(), quads);
+    for (size_t p = p0; p < p1; ++p) {  // clumps four at a time (first_half_clump_quad)
       const size_t c0 = 4 * p, c1 = std::min(c0 + 4, nc);
       if (!first_half_plain_spheres(m, s, c0, c1)) {
         first_half_clumps(m, s, c0, c1);
@@ -117,17 +126,23 @@ void World::step() {
           max2 = std::max(max2, norm2(d));
         }
     }
+    splits_.first_half.add_time(t, loop_clock() - t0);
   }
   const double skin = m.stepping.skin;
   if (!check_moves || max2 > 0.25 * skin * skin) update_neighbours(m, s, true);
   size_rolling_springs(m, s);
   long bad = -1;
   const double vmax2 = m.stepping.max_speed * m.stepping.max_speed;
-#pragma omp parallel if (par)
+  splits_.rows.prepare(blocks, team, balance);
+  splits_.gather.prepare(ns, team, balance);
+  splits_.second_half.prepare(pairs, team, balance);
+#pragma omp parallel if (par) reduction(max : bad)
   {
-    compute_contacts(m, s);  // the team shares it
-#pragma omp for schedule(static) reduction(max : bad)
-    for (size_t p = 0; p < (nc + 1) / 2; ++p) {  // two at a time (second_half_clump_pair)
+    compute_contacts(m, s, &splits_);  // the team shares it
+    const int t = omp_get_thread_num();
+    const double t0 = loop_clock();
+    const auto [p0, p1] = splits_.second_half.range(t, omp_get_num_threads(), pairs);
+    for (size_t p = p0; p < p1; ++p) {  // two at a time (second_half_clump_pair)
       const size_t c0 = 2 * p, c1 = std::min(c0 + 2, nc);
       if (second_half_plain_spheres(m, s, c0, c1)) {
         // done: the sums and the kick of plain spheres
@@ -143,6 +158,7 @@ void World::step() {
           bad = std::max(bad, static_cast<long>(c));
       }
     }
+    splits_.second_half.add_time(t, loop_clock() - t0);
   }
   s.time += m.stepping.dt;
   ++s.step;

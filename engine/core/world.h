@@ -7,6 +7,7 @@
 #include <mutex>
 #include <vector>
 
+#include "engine/core/loop_split.h"
 #include "engine/core/model.h"
 #include "engine/core/state.h"
 
@@ -42,6 +43,8 @@ class World {
   // sphere forces: size_clump_loads.)
   void set_ready();
   bool ready() const { return ready_; }
+  // The threads' shares of the step's loops (speed only; loop_split.h). Tests force cuts here.
+  StepSplits& splits() { return splits_; }
 
   // Thread-safe blade commands, applied at the start of the next step.
   void post_blade_gap(double z_edge);   // m, the edge moves there at the blade's lift speed
@@ -53,6 +56,7 @@ class World {
   Model model_;
   State state_;
   bool ready_ = false;
+  StepSplits splits_;
   struct Command {
     enum Kind { Gap, Speed } kind;
     double value;

@@ -103,6 +103,8 @@ const std::vector<KeySpec>& schema() {
         "relabel the clumps along a Morton curve when the bed is made (cache locality; changes only the forces' summation order, so the last bits). Off: with one clump type per clump the type lookups then scatter, and the paper-lite case ran 7 % slower (docs/performance.md)"),
       B("run.store_pair_torque", false,
         "keep the torque on the partner of every neighbour-list entry instead of recomputing it in the gather when the law has no rolling model: the same results bit for bit, 1-5 % faster, about 70 B per sphere more (docs/performance.md)"),
+      N(B("run.balance_threads", true,
+          "move the cuts between the threads' shares of each loop of the step so that their measured times even out (as LAMMPS' balance by time): speed only, the results are the same bit for bit (tests/core/test_loop_split.cpp); false: even counts of clumps and spheres per thread")),
       N(D("run.skin_over_rmin", 0.4, 0.05, 10,
           "Verlet skin over the smallest sphere radius: the neighbour list holds the pairs within their contact range plus the skin and is rebuilt when a sphere has moved half of it. Speed only: the results are the same bit for bit (tests/core/test_neighbours.cpp); larger, fewer rebuilds and longer lists; 0.4 to 1.2 were within 2 % of each other on the fast gap tier (docs/performance.md)")),
       D("run.max_speed_over_U", 100, 2, 1e6, "a clump faster than this x U is a blow-up"),

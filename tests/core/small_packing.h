@@ -26,6 +26,7 @@ struct PackingSpec {
   bool general_sphere_path = false;
   double skin = 0;  // m, Verlet skin (0: the engine's default, 0.4 x the smallest radius)
   bool contact_lanes = true;  // Stepping::contact_lanes
+  bool balance_threads = true;  // Stepping::balance_threads
 };
 
 inline std::unique_ptr<World> small_packing(const PackingSpec& spec) {
@@ -54,6 +55,7 @@ inline std::unique_ptr<World> small_packing(const PackingSpec& spec) {
   m.stepping.dt = 0.25 * rayleigh_time(r_min, mat);
   m.stepping.skin = spec.skin;
   m.stepping.contact_lanes = spec.contact_lanes;
+  m.stepping.balance_threads = spec.balance_threads;
   auto world = std::make_unique<World>(std::move(m));
   World& w = *world;
   std::mt19937_64 rng(spec.seed);

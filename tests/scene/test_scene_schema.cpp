@@ -112,9 +112,16 @@ TEST(SceneSchema, NeutralKeysAreLeftOutOfTheHashes) {
   EXPECT_EQ(s.hash_of({"run."}), h_run);
   s.set("run.seed=8");  // a key that changes results does change them
   EXPECT_NE(s.hash_of({""}), h);
+  // run.balance_threads: the threads' cuts (tests/core/test_loop_split.cpp)
+  ASSERT_NE(find_key("run.balance_threads"), nullptr);
+  EXPECT_TRUE(find_key("run.balance_threads")->neutral);
+  Scene b;
+  b.set("run.balance_threads=false");
+  EXPECT_FALSE(b.flag("run.balance_threads"));
+  EXPECT_EQ(b.hash_of({""}), Scene{}.hash_of({""}));
   size_t neutral = 0;
   for (const auto& k : schema()) neutral += k.neutral;
-  EXPECT_EQ(neutral, 1u);  // only what a test shows to be neutral (add it here with its test)
+  EXPECT_EQ(neutral, 2u);  // only what a test shows to be neutral (add it here with its test)
 }
 
 TEST(SceneSchema, SurfaceEnergyFollowsPaperEq4) {
