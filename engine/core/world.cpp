@@ -92,6 +92,39 @@ void World::set_ready() {
 // over clumps). Loops over clumps use schedule(static), so fusing them changes no result.
 // Small systems (below Stepping::parallel_min_spheres) run on one thread: a barrier costs more
 // than their work.
+namespace {
+
+// The two largest of a set of values (>= 0), as an OpenMP reduction: each thread keeps its own,
+// then they are merged (the same two whatever the order).
+struct LargestTwo {
+  double first = 0, second = 0;
+  void add(double v) {
+    if (v > first) {
+      second = first;
+      first = v;
+    } else if (v > second) {
+      second = v;
+    }
+  }
+  void merge(const LargestTwo& o) {
+    add(o.first);
+    add(o.second);
+  }
+};
+#pragma omp declare reduction(largest_two : LargestTwo : omp_out.merge(omp_in)) initializer(omp_priv = LargestTwo{})
+
+// Whether the neighbour list may miss a pair: one that was not listed was at least the skin
+// beyond its reach at the build, and has come closer since by at most the sum of its two
+// spheres' moves, so the list holds every contact while the two largest moves sum to less than
+// the skin. (The usual rule, every move below half the skin, implies this one; one sphere
+// flying off the heap no longer rebuilds the list for all.) The list's extra pairs never act,
+// so when it is rebuilt changes no bit (tests/core/test_neighbours.cpp).
+bool must_rebuild(const LargestTwo& moved, double skin) {
+  return std::sqrt(moved.first) + std::sqrt(moved.second) >= skin;
+}
+
+}  // namespace
+
 void World::step() {
   apply_commands();
   if (!ready_) prepare();
@@ -107,8 +140,8 @@ void World::step() {
   const bool balance = m.stepping.balance_threads;
   const size_t quads = (nc + 3) / 4, pairs = (nc + 1) / 2, blocks = (ns + 31) / 32;
   splits_.first_half.prepare(quads, team, balance);
-  double max2 = 0;
-#pragma omp parallel if (par) reduction(max : max2)
+  LargestTwo moved;  // the two largest squared moves since the last build (m^2)
+#pragma omp parallel if (par) reduction(largest_two : moved)
   {
     const int t = omp_get_thread_num();
     const double t0 = loop_clock();
@@ -123,13 +156,12 @@ void World::step() {
         for (int i = s.clump_first_sphere[c0]; i < s.clump_first_sphere[c1]; ++i) {
           Vec3 d = s.sphere_pos[i] - nb.ref_pos[i];
           d.y = min_image(d.y, width);
-          max2 = std::max(max2, norm2(d));
+          moved.add(norm2(d));
         }
     }
     splits_.first_half.add_time(t, loop_clock() - t0);
   }
-  const double skin = m.stepping.skin;
-  if (!check_moves || max2 > 0.25 * skin * skin) update_neighbours(m, s, true);
+  if (!check_moves || must_rebuild(moved, m.stepping.skin)) update_neighbours(m, s, true);
   size_rolling_springs(m, s);
   long bad = -1;
   const double vmax2 = m.stepping.max_speed * m.stepping.max_speed;

@@ -1,5 +1,6 @@
 // World (engine/core/world.cpp): check_state stops a blown-up run with a BlowUpError naming the
-// step, the clump and a dt hint; blade commands are applied between steps.
+// step, the clump and a dt hint; blade commands are applied between steps; the neighbour list
+// is rebuilt before an unlisted pair can touch.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,6 +8,8 @@
 #include <string>
 
 #include "engine/contact/registry.h"
+#include "engine/core/hash.h"
+#include "engine/core/neighbours.h"
 #include "engine/core/world.h"
 #include "engine/util/errors.h"
 
@@ -83,3 +86,56 @@ TEST(World, BladeSpeedCommandAppliesAtTheNextStep) {
 }
 
 }  // namespace
+
+// The neighbour list is rebuilt once the two largest moves since the last build sum to the skin
+// (World::step's must_rebuild), not when any one move reaches half of it: two spheres flying at
+// each other (the case the rule is tight for) touch on the same step, with the same bits, as
+// with a rebuild before every step; one sphere flying past still ones rebuilds once per skin of
+// travel, half as often as the half-skin rule. Fails if the rule let a pair come into contact
+// unlisted (the first case's hash and first contact step) or were the old one (the count).
+namespace {
+
+struct Flight {
+  uint64_t hash;
+  long first_contact;  // step of the first touching entry (-1: none)
+  int64_t builds;
+};
+
+Flight fly(double v_left, double v_right, bool rebuild_every_step) {
+  Model m = model();
+  m.planes.clear();
+  m.stepping.gravity = {0, 0, 0};
+  m.stepping.skin = 2e-6;
+  World w(m);
+  const double r = 10e-6;
+  w.add_clump(0, {0, 0, 0}, {}, {v_left, 0, 0});
+  w.add_clump(0, {2 * r + 3 * m.stepping.skin, 0, 0}, {}, {v_right, 0, 0});
+  w.add_clump(0, {0, 60e-6, 0});  // a still sphere beside them
+  Flight f{0, -1, 0};
+  for (long k = 0; k < 400; ++k) {
+    if (rebuild_every_step && w.ready()) update_neighbours(w.model(), w.state(), true);
+    w.step();
+    bool touching = false;
+    for (uint8_t t : w.state().nb.touching) touching = touching || t;
+    if (touching && f.first_contact < 0) f.first_contact = k;
+  }
+  f.hash = state_hash(w.state());
+  f.builds = w.state().nb.builds;
+  return f;
+}
+
+}  // namespace
+
+TEST(World, TheListIsRebuiltWhenTheTwoLargestMovesSumToTheSkin) {
+  // head on at 1 m/s each: 4e-8 m closer per step, the 6 um gap closed at step ~150
+  const Flight rule = fly(1.0, -1.0, false), every = fly(1.0, -1.0, true);
+  EXPECT_GT(rule.first_contact, 100);
+  EXPECT_EQ(rule.first_contact, every.first_contact);
+  EXPECT_EQ(rule.hash, every.hash);
+  EXPECT_LT(rule.builds, every.builds / 10);
+  // one sphere at 1 m/s among still ones: 400 x 2e-8 m = 8 um = 4 skins of travel, so about 4
+  // rebuilds after the first (the half-skin rule: 8)
+  const Flight lone = fly(1.0, 0.0, false);
+  EXPECT_GE(lone.builds, 1 + 3);
+  EXPECT_LE(lone.builds, 1 + 5);
+}
