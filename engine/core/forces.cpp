@@ -358,6 +358,31 @@ WallOwnership wall_sphere(const Model& m, State& s, size_t i, Vec3& F, Vec3& T, 
 
 // Whether the rows take pair_rows_lanes: the fast JKR law, no rolling springs, no stored pair
 // torques, AVX2, and Stepping::contact_lanes.
+// The gather of spheres i0 .. i1 - 1 (a function of its own, not inlined: in contacts_team's
+// body its loop compiled ~10 instructions per sphere longer, callgrind, session 21).
+template <class Eval>
+__attribute__((noinline)) void gather_spheres(const Model& m, State& s, size_t i0, size_t i1, double width, bool store_tj, const Eval& eval,
+                    WallSlotSet& scratch, std::vector<WallSlots::NewOwner>& take, std::vector<uint32_t>& release) {
+  const NeighbourList& nb = s.nb;
+  for (size_t i = i0; i < i1; ++i) {
+    Vec3 F = s.sphere_force[i], T = s.sphere_torque[i];
+    for (uint32_t q = nb.rev_start[i]; q < nb.rev_start[i + 1]; ++q) {
+      const uint32_t k = nb.rev_k[q];
+      if (!nb.touching[k]) continue;
+      const Vec3& f = nb.force(k);
+      F -= f;
+      T += store_tj ? nb.tj[k] : torque_on_j(s, nb.rev_i[q], i, width, f);
+    }
+    switch (wall_sphere(m, s, i, F, T, eval, scratch)) {
+      case WallOwnership::Keep: break;
+      case WallOwnership::Take: take.push_back({static_cast<uint32_t>(i), scratch}); break;
+      case WallOwnership::Release: release.push_back(static_cast<uint32_t>(i)); break;
+    }
+    s.sphere_force[i] = F;
+    s.sphere_torque[i] = T;
+  }
+}
+
 // Pair rows per block of the rows' loop (and per call of pair_rows_lanes): a block's near
 // entries stay in L1; the rows' split (StepSplits::rows) counts blocks.
 constexpr size_t kRowBlock = 32;
@@ -427,23 +452,7 @@ void contacts_team(const Model& m, State& s, const Eval& eval, StepSplits* split
   const bool store_tj = !nb.tj.empty();  // as pair_row: stored, or recomputed here
   const double t0 = loop_clock();
   const auto [g0, g1] = sp.gather.range(t, team, n);
-  for (size_t i = g0; i < g1; ++i) {
-    Vec3 F = s.sphere_force[i], T = s.sphere_torque[i];
-    for (uint32_t q = nb.rev_start[i]; q < nb.rev_start[i + 1]; ++q) {
-      const uint32_t k = nb.rev_k[q];
-      if (!nb.touching[k]) continue;
-      const Vec3& f = nb.force(k);
-      F -= f;
-      T += store_tj ? nb.tj[k] : torque_on_j(s, nb.rev_i[q], i, width, f);
-    }
-    switch (wall_sphere(m, s, i, F, T, eval, scratch)) {
-      case WallOwnership::Keep: break;
-      case WallOwnership::Take: take.push_back({static_cast<uint32_t>(i), scratch}); break;
-      case WallOwnership::Release: release.push_back(static_cast<uint32_t>(i)); break;
-    }
-    s.sphere_force[i] = F;
-    s.sphere_torque[i] = T;
-  }
+  gather_spheres(m, s, g0, g1, width, store_tj, eval, scratch, take, release);
   sp.gather.add_time(t, loop_clock() - t0);
   // a sphere reads only its own block, so the pool may change only once every sphere is done
   WallSlots& ws = s.walls;
