@@ -25,3 +25,8 @@ add_executable(spreadlab-bench ${SPREADLAB_ROOT}/app/main.cpp ${SPREADLAB_ROOT}/
                ${SPREADLAB_ROOT}/app/cmd_bench.cpp)
 target_include_directories(spreadlab-bench PRIVATE ${SPREADLAB_ROOT})
 target_link_libraries(spreadlab-bench PRIVATE spreadlab_bench CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+# The cores' cache-line round trip (printed beside 2-thread timings: bench/time_demo.sh).
+find_package(Threads REQUIRED)
+add_executable(core_pingpong core_pingpong.cpp)
+target_link_libraries(core_pingpong PRIVATE Threads::Threads)

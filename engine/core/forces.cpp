@@ -356,13 +356,12 @@ WallOwnership wall_sphere(const Model& m, State& s, size_t i, Vec3& F, Vec3& T, 
   return any ? WallOwnership::Take : WallOwnership::Keep;
 }
 
-// Whether the rows take pair_rows_lanes: the fast JKR law, no rolling springs, no stored pair
-// torques, AVX2, and Stepping::contact_lanes.
 // The gather of spheres i0 .. i1 - 1 (a function of its own, not inlined: in contacts_team's
 // body its loop compiled ~10 instructions per sphere longer, callgrind, session 21).
 template <class Eval>
-__attribute__((noinline)) void gather_spheres(const Model& m, State& s, size_t i0, size_t i1, double width, bool store_tj, const Eval& eval,
-                    WallSlotSet& scratch, std::vector<WallSlots::NewOwner>& take, std::vector<uint32_t>& release) {
+__attribute__((noinline)) void gather_spheres(const Model& m, State& s, size_t i0, size_t i1, double width,
+                                              bool store_tj, const Eval& eval, WallSlotSet& scratch,
+                                              std::vector<WallSlots::NewOwner>& take, std::vector<uint32_t>& release) {
   const NeighbourList& nb = s.nb;
   for (size_t i = i0; i < i1; ++i) {
     Vec3 F = s.sphere_force[i], T = s.sphere_torque[i];
@@ -383,10 +382,8 @@ __attribute__((noinline)) void gather_spheres(const Model& m, State& s, size_t i
   }
 }
 
-// Pair rows per block of the rows' loop (and per call of pair_rows_lanes): a block's near
-// entries stay in L1; the rows' split (StepSplits::rows) counts blocks.
-constexpr size_t kRowBlock = 32;
-
+// Whether the rows take pair_rows_lanes: the fast JKR law, no rolling springs, no stored pair
+// torques, AVX2, and Stepping::contact_lanes.
 template <class Eval>
 constexpr bool has_lanes = std::is_same_v<Eval, FastEval<contact::FastKind::JkrViscoMindlin>>;
 inline bool use_lanes(const Model& m, const NeighbourList& nb) {
@@ -416,18 +413,18 @@ void contacts_team(const Model& m, State& s, const Eval& eval, StepSplits* split
   {
     RowSlotChanges changes;
     const double t0 = loop_clock();
-    const size_t blocks = (n + kRowBlock - 1) / kRowBlock;
+    const size_t blocks = (n + kPairRowBlock - 1) / kPairRowBlock;
     const auto [b0, b1] = sp.rows.range(t, team, blocks);
     bool lanes = false;
     if constexpr (has_lanes<Eval>) {
       if ((lanes = use_lanes(m, nb))) {
         NearEntries near;
         for (size_t b = b0; b < b1; ++b)
-          pair_rows_lanes(m, s, b * kRowBlock, std::min(n, (b + 1) * kRowBlock), width, eval, changes, near);
+          pair_rows_lanes(m, s, b * kPairRowBlock, std::min(n, (b + 1) * kPairRowBlock), width, eval, changes, near);
       }
     }
     if (!lanes) {
-      for (size_t i = b0 * kRowBlock; i < std::min(n, b1 * kRowBlock); ++i) pair_row(m, s, i, width, eval, changes);
+      for (size_t i = b0 * kPairRowBlock; i < std::min(n, b1 * kPairRowBlock); ++i) pair_row(m, s, i, width, eval, changes);
     }
     sp.rows.add_time(t, loop_clock() - t0);
     if (!changes.take.empty() || !changes.release.empty()) {

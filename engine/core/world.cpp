@@ -85,13 +85,6 @@ void World::set_ready() {
   ready_ = true;
 }
 
-// One parallel region per phase (not one per stage): the first half-kick, drift and sphere
-// positions with the largest move since the last build (one loop over clumps); then, when a
-// sphere moved more than half the skin, the neighbour rebuild; then the contacts, the sums onto
-// clumps, the second half-kick and the blow-up check (one region: pair rows, gather, one loop
-// over clumps). Loops over clumps use schedule(static), so fusing them changes no result.
-// Small systems (below Stepping::parallel_min_spheres) run on one thread: a barrier costs more
-// than their work.
 namespace {
 
 // The two largest of a set of values (>= 0), as an OpenMP reduction: each thread keeps its own,
@@ -125,6 +118,14 @@ bool must_rebuild(const LargestTwo& moved, double skin) {
 
 }  // namespace
 
+// One parallel region per phase (not one per stage): the first half-kick, drift and sphere
+// positions with the two largest moves since the last build (one loop over clumps); then, when
+// those sum to the skin (must_rebuild), the neighbour rebuild; then the contacts, the sums onto
+// clumps, the second half-kick and the blow-up check (one region: pair rows, gather, one loop
+// over clumps). Each loop gives each thread a contiguous range, cut by the threads' measured
+// times (StepSplits, loop_split.h): the cuts, like fusing the loops, change no result.
+// Small systems (below Stepping::parallel_min_spheres) run on one thread: a barrier costs more
+// than their work.
 void World::step() {
   apply_commands();
   if (!ready_) prepare();
@@ -138,7 +139,7 @@ void World::step() {
   const double width = m.domain.periodic_y ? m.domain.width : 0.0;
   const int team = par ? omp_get_max_threads() : 1;
   const bool balance = m.stepping.balance_threads;
-  const size_t quads = (nc + 3) / 4, pairs = (nc + 1) / 2, blocks = (ns + 31) / 32;
+  const size_t quads = (nc + 3) / 4, pairs = (nc + 1) / 2, blocks = (ns + kPairRowBlock - 1) / kPairRowBlock;
   splits_.first_half.prepare(quads, team, balance);
   LargestTwo moved;  // the two largest squared moves since the last build (m^2)
 #pragma omp parallel if (par) reduction(largest_two : moved)
