@@ -12,11 +12,12 @@ struct Model;
 struct State;
 struct StepSplits;
 
-// Writes nb.slots/tj/touching, sphere_force, sphere_torque, walls. Called inside a
-// parallel region, the team shares the work (every thread must call it); outside, it opens one.
 // Pair rows per block of the rows' loop (and per call of its AVX2 lanes path): a block's near
 // entries stay in L1; the rows' split (StepSplits::rows) counts blocks of this many rows.
 inline constexpr size_t kPairRowBlock = 32;
+
+// Writes nb.slots/tj/touching, sphere_force, sphere_torque, walls. Called inside a
+// parallel region, the team shares the work (every thread must call it); outside, it opens one.
 // splits (World's, may be null: even splits): the threads' shares of the pair rows and the
 // gather, and their times there (loop_split.h); they change no result bit.
 void compute_contacts(const Model& model, State& state, StepSplits* splits = nullptr);

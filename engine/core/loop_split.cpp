@@ -33,7 +33,7 @@ std::vector<size_t> LoopSplit::balanced_cuts(const std::vector<size_t>& cut, con
 
 void LoopSplit::prepare(size_t n, int threads, bool balance) {
   threads = std::max(1, threads);
-  if (n != n_ || threads != threads_ || cut_.size() != static_cast<size_t>(threads) + 1) {
+  if (n != n_ || threads != threads_) {  // (cut_ always holds threads_ + 1 cuts)
     n_ = n;
     threads_ = threads;
     calls_ = 0;
@@ -56,8 +56,7 @@ void LoopSplit::prepare(size_t n, int threads, bool balance) {
 }
 
 std::pair<size_t, size_t> LoopSplit::range(int t, int threads, size_t n) const {
-  if (threads == threads_ && n == n_ && cut_.size() == static_cast<size_t>(threads) + 1)
-    return {cut_[static_cast<size_t>(t)], cut_[static_cast<size_t>(t) + 1]};
+  if (threads == threads_ && n == n_) return {cut_[static_cast<size_t>(t)], cut_[static_cast<size_t>(t) + 1]};
   return {even_cut(n, t, threads), even_cut(n, t + 1, threads)};
 }
 

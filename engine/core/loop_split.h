@@ -47,8 +47,7 @@ class LoopSplit {
 
   // The even split of n items: thread t of `threads` starts at t * n / threads.
   static size_t even_cut(size_t n, int t, int threads) {
-    return static_cast<size_t>((static_cast<unsigned __int128>(n) * static_cast<unsigned>(t)) /
-                               static_cast<unsigned>(threads));
+    return n * static_cast<size_t>(t) / static_cast<size_t>(threads);
   }
   // The cuts that give every thread the same predicted time, where thread t's recorded
   // busy[t] seconds are spread evenly over its items (cut[t] .. cut[t+1]). Exposed for tests.

@@ -156,14 +156,14 @@ bool update_neighbours(const Model& model, State& s, bool force_rebuild) {
   const double skin = model.stepping.skin;
   const double width = model.domain.periodic_y ? model.domain.width : 0.0;
   if (!force_rebuild && nb.valid && nb.ref_pos.size() == n) {
-    double max2 = 0;
-#pragma omp parallel for reduction(max : max2) schedule(static)
+    LargestTwo moved;
+#pragma omp parallel for reduction(largest_two : moved) schedule(static)
     for (size_t i = 0; i < n; ++i) {
       Vec3 d = s.sphere_pos[i] - nb.ref_pos[i];
       d.y = min_image(d.y, width);
-      max2 = std::max(max2, norm2(d));
+      moved.add(norm2(d));
     }
-    if (max2 <= 0.25 * skin * skin) return false;
+    if (!list_may_miss_pairs(moved, skin)) return false;
   }
 
   double rmax = 0;

@@ -1,10 +1,11 @@
-// Neighbour search: a cell grid with a Verlet skin (rebuilt when a sphere has moved more than
-// half the skin), periodic in y when the domain is. A half list in CSR form: row i holds the
+// Neighbour search: a cell grid with a Verlet skin (rebuilt when the two largest moves since
+// the build sum to the skin: list_may_miss_pairs), periodic in y when the domain is. A half list in CSR form: row i holds the
 // spheres j > i of OTHER clumps within R_i + R_j + range + skin, sorted by j. The contact
 // history lives beside each entry and is carried over on rebuild by merging sorted rows.
 // A transposed index (rev) lets the force stage gather per-pair forces onto spheres in a fixed
 // order, so results do not depend on the thread count.
 #pragma once
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -46,8 +47,38 @@ struct NeighbourList {
   size_t size() const { return j.size(); }
 };
 
-// Rebuilds the list if needed (first call, or a sphere moved more than skin/2). Returns true
-// when it rebuilt.
+// The two largest of a set of values (>= 0), as an OpenMP reduction (largest_two): each thread
+// keeps its own, then they are merged (the same two whatever the order).
+struct LargestTwo {
+  double first = 0, second = 0;
+  void add(double v) {
+    if (v > first) {
+      second = first;
+      first = v;
+    } else if (v > second) {
+      second = v;
+    }
+  }
+  void merge(const LargestTwo& o) {
+    add(o.first);
+    add(o.second);
+  }
+};
+#pragma omp declare reduction(largest_two : LargestTwo : omp_out.merge(omp_in)) initializer(omp_priv = LargestTwo{})
+
+// Whether the list may miss a pair, given the two largest squared moves (m^2) of spheres since
+// its build: a pair it does not hold was at least the skin beyond its reach at the build, and
+// has come closer since by at most the sum of its two spheres' moves, so the list holds every
+// contact while the two largest moves sum to less than the skin. (The usual rule, every move
+// below half the skin, implies this one; one sphere flying off the heap no longer rebuilds the
+// list for all.) The list's extra pairs never act, so when it is rebuilt changes no bit
+// (tests/core/test_neighbours.cpp, test_world.cpp).
+inline bool list_may_miss_pairs(const LargestTwo& moved, double skin) {
+  return std::sqrt(moved.first) + std::sqrt(moved.second) >= skin;
+}
+
+// Rebuilds the list if needed (first call, or list_may_miss_pairs). Returns true when it
+// rebuilt.
 bool update_neighbours(const Model& model, State& state, bool force_rebuild = false);
 
 // Rebuilds the transposed index (rev_start, rev_k, rev_i) of a list with n spheres from its start and j.

@@ -85,42 +85,9 @@ void World::set_ready() {
   ready_ = true;
 }
 
-namespace {
-
-// The two largest of a set of values (>= 0), as an OpenMP reduction: each thread keeps its own,
-// then they are merged (the same two whatever the order).
-struct LargestTwo {
-  double first = 0, second = 0;
-  void add(double v) {
-    if (v > first) {
-      second = first;
-      first = v;
-    } else if (v > second) {
-      second = v;
-    }
-  }
-  void merge(const LargestTwo& o) {
-    add(o.first);
-    add(o.second);
-  }
-};
-#pragma omp declare reduction(largest_two : LargestTwo : omp_out.merge(omp_in)) initializer(omp_priv = LargestTwo{})
-
-// Whether the neighbour list may miss a pair: one that was not listed was at least the skin
-// beyond its reach at the build, and has come closer since by at most the sum of its two
-// spheres' moves, so the list holds every contact while the two largest moves sum to less than
-// the skin. (The usual rule, every move below half the skin, implies this one; one sphere
-// flying off the heap no longer rebuilds the list for all.) The list's extra pairs never act,
-// so when it is rebuilt changes no bit (tests/core/test_neighbours.cpp).
-bool must_rebuild(const LargestTwo& moved, double skin) {
-  return std::sqrt(moved.first) + std::sqrt(moved.second) >= skin;
-}
-
-}  // namespace
-
 // One parallel region per phase (not one per stage): the first half-kick, drift and sphere
 // positions with the two largest moves since the last build (one loop over clumps); then, when
-// those sum to the skin (must_rebuild), the neighbour rebuild; then the contacts, the sums onto
+// those sum to the skin (list_may_miss_pairs), the neighbour rebuild; then the contacts, the sums onto
 // clumps, the second half-kick and the blow-up check (one region: pair rows, gather, one loop
 // over clumps). Each loop gives each thread a contiguous range, cut by the threads' measured
 // times (StepSplits, loop_split.h): the cuts, like fusing the loops, change no result.
@@ -162,7 +129,7 @@ void World::step() {
     }
     splits_.first_half.add_time(t, loop_clock() - t0);
   }
-  if (!check_moves || must_rebuild(moved, m.stepping.skin)) update_neighbours(m, s, true);
+  if (!check_moves || list_may_miss_pairs(moved, m.stepping.skin)) update_neighbours(m, s, true);
   size_rolling_springs(m, s);
   long bad = -1;
   const double vmax2 = m.stepping.max_speed * m.stepping.max_speed;

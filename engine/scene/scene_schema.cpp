@@ -106,7 +106,7 @@ const std::vector<KeySpec>& schema() {
       N(B("run.balance_threads", true,
           "move the cuts between the threads' shares of each loop of the step so that their measured times even out (as LAMMPS' balance by time): speed only, the results are the same bit for bit (tests/core/test_loop_split.cpp); false: even counts of clumps and spheres per thread")),
       N(D("run.skin_over_rmin", 0.4, 0.05, 10,
-          "Verlet skin over the smallest sphere radius: the neighbour list holds the pairs within their contact range plus the skin and is rebuilt when a sphere has moved half of it. Speed only: the results are the same bit for bit (tests/core/test_neighbours.cpp); larger, fewer rebuilds and longer lists; 0.4 to 1.2 were within 2 % of each other on the fast gap tier (docs/performance.md)")),
+          "Verlet skin over the smallest sphere radius: the neighbour list holds the pairs within their contact range plus the skin and is rebuilt when the two largest moves since its build sum to it. Speed only: the results are the same bit for bit (tests/core/test_neighbours.cpp); larger, fewer rebuilds and longer lists; 0.4 to 1.2 were within 2 % of each other on the fast gap tier (docs/performance.md)")),
       D("run.max_speed_over_U", 100, 2, 1e6, "a clump faster than this x U is a blow-up"),
       // --- output
       D("output.flow_window_over_t0", 0.01, 1e-4, 10, "sampling window of the mass flow through the gap, in t0 = D/U"),

@@ -29,6 +29,18 @@ struct PackingSpec {
   bool balance_threads = true;  // Stepping::balance_threads
 };
 
+// The packing the threaded-step tests compare across thread counts: spheres and two-sphere
+// clumps in 5 layers, split among the threads however small (parallel_min_spheres = 0).
+inline PackingSpec threaded_spec(uint64_t seed) {
+  PackingSpec spec;
+  spec.seed = seed;
+  spec.spacing = 24e-6;
+  spec.layers = 5;
+  spec.shapes = {{{{0, 0, 0}, 9e-6}}, {{{-4e-6, 0, 0}, 8e-6}, {{5e-6, 1e-6, 0}, 7e-6}}};
+  spec.parallel_min_spheres = 0;
+  return spec;
+}
+
 inline std::unique_ptr<World> small_packing(const PackingSpec& spec) {
   Model m;
   Material mat;

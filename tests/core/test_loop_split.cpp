@@ -59,12 +59,7 @@ namespace {
 // fraction of its items (balance off), skew < 0 leaves the cuts to `balance`.
 uint64_t stepped_hash(int threads, double skew, bool balance) {
   omp_set_num_threads(threads);
-  test::PackingSpec spec;
-  spec.seed = 5;
-  spec.spacing = 24e-6;
-  spec.layers = 5;
-  spec.shapes = {{{{0, 0, 0}, 9e-6}}, {{{-4e-6, 0, 0}, 8e-6}, {{5e-6, 1e-6, 0}, 7e-6}}};
-  spec.parallel_min_spheres = 0;  // so that 2 threads really split the small packing
+  test::PackingSpec spec = test::threaded_spec(5);
   spec.balance_threads = balance && skew < 0;  // forced cuts stay where they are put
   const std::unique_ptr<World> packing = test::small_packing(spec);
   World& w = *packing;

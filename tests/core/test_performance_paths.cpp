@@ -28,13 +28,8 @@ namespace {
 
 uint64_t settle(int threads, int steps, bool rolling) {
   omp_set_num_threads(threads);
-  test::PackingSpec spec;
-  spec.seed = 11;
-  spec.spacing = 24e-6;
-  spec.layers = 5;
-  spec.shapes = {{{{0, 0, 0}, 9e-6}}, {{{-4e-6, 0, 0}, 8e-6}, {{5e-6, 1e-6, 0}, 7e-6}}};
+  test::PackingSpec spec = test::threaded_spec(11);
   spec.rolling = rolling;
-  spec.parallel_min_spheres = 0;  // so that 2 threads really split the small packing
   const std::unique_ptr<World> packing = test::small_packing(spec);
   World& w = *packing;
   w.run(steps);
