@@ -88,7 +88,7 @@ TEST(World, BladeSpeedCommandAppliesAtTheNextStep) {
 }  // namespace
 
 // The neighbour list is rebuilt once the two largest moves since the last build sum to the skin
-// (World::step's must_rebuild), not when any one move reaches half of it: two spheres flying at
+// (neighbours.h list_may_miss_pairs), not when any one move reaches half of it: two spheres flying at
 // each other (the case the rule is tight for) touch on the same step, with the same bits, as
 // with a rebuild before every step; one sphere flying past still ones rebuilds once per skin of
 // travel, half as often as the half-skin rule. Fails if the rule let a pair come into contact
