@@ -264,9 +264,8 @@ MemoryBreakdown memory_breakdown(const World& w) {
               cap(s.sphere_force) + cap(s.sphere_torque) + cap(s.nb.start) + cap(s.nb.rev_start) + cap(s.nb.ref_pos);
   b.wall_contacts = cap(s.walls.block) + cap(s.walls.key) + cap(s.walls.hist) + cap(s.walls.roll) +
                     cap(s.walls.free_blocks);
-  b.pair_list = cap(s.nb.j) + cap(s.nb.slots.of) + cap(s.nb.slots.hist) + cap(s.nb.slots.f) +
-                cap(s.nb.slots.free) + cap(s.nb.roll) + cap(s.nb.tj) + cap(s.nb.touching) + cap(s.nb.rev_k) +
-                cap(s.nb.rev_i);
+  b.pair_list = cap(s.nb.j) + cap(s.nb.slots.of) + cap(s.nb.slots.hist) + cap(s.nb.slots.f) + cap(s.nb.slots.tj) +
+                cap(s.nb.slots.free) + cap(s.nb.roll) + cap(s.nb.tj) + cap(s.nb.touching) + cap(s.nb.rev_k);
   for (const auto& t : w.model().types)
     b.types += static_cast<double>(sizeof(t) + t.shape.centres.capacity() * sizeof(Vec3) +
                                    t.shape.radii.capacity() * sizeof(double));

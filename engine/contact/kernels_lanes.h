@@ -72,6 +72,7 @@ struct PairLanesIn {
 struct PairLanesOut {
   V4x3 F;           // N, force on i
   V4x3 torque_i;    // N m, cross(li, F) + 0: what pair_row adds to sphere i's torque
+  V4x3 torque_j;    // N m, cross(lj, -F) - 0: the torque on j that the gather adds
   V4x3 tangential;  // m, the new History::tangential
   V4 sqrt_a;        // m^1/2, the new History::aux before its rounding to float
   M4 ok;            // lanes whose result is the scalar path's; the others are to be redone
@@ -159,6 +160,7 @@ SPREADLAB_AVX2 void jkr_visco_mindlin4(const PairLanesIn& in, PairLanesOut& out)
   out.F = add(mul(n, fsum), f);
   const V4x3 zero{};
   out.torque_i = add(cross(li, out.F), zero);
+  out.torque_j = sub(cross(lj, V4x3{-out.F.x, -out.F.y, -out.F.z}), zero);
   out.tangential = d;
   out.sqrt_a = s;
   out.ok = ok;

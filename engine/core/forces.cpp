@@ -49,7 +49,7 @@ struct Entry {
 };
 
 // What a near entry's contact gave: the force on i (N), the torque on i to sum in the row
-// (cross(li, F) + M), the torque on j (where stored), the new history, and whether it acts.
+// (cross(li, F) + M), the torque on j (cross(lj, -F) - M), the new history, and whether it acts.
 struct EntryResult {
   Vec3 F, torque_i, tj;
   contact::History h;
@@ -87,7 +87,7 @@ inline PairSide side_of(const State& s, size_t sphere, int clump) {
 
 // The contact of a near entry by the law's scalar path.
 template <class Eval>
-inline void near_entry(const Model& m, NeighbourList& nb, const State& s, const Entry& e, bool springs, bool store_tj,
+inline void near_entry(const Model& m, NeighbourList& nb, const State& s, const Entry& e, bool springs,
                        const Eval& eval, EntryResult& r) {
   const int ci = s.sphere_clump[e.i], cj = s.sphere_clump[e.j];
   const ClumpContactParams& ti = s.clump_contact[static_cast<size_t>(ci)];
@@ -99,7 +99,7 @@ inline void near_entry(const Model& m, NeighbourList& nb, const State& s, const 
   r.act = eval(m.pair(ti.material, tj.material), g, g.Rstar, r.h, springs ? &nb.roll[e.k] : nullptr, r.F, M);
   if (r.act) {
     r.torque_i = cross(li, r.F) + M;
-    if (store_tj) r.tj = cross(lj, -r.F) - M;  // else M == 0: recomputed in the gather
+    r.tj = cross(lj, -r.F) - M;
   }
 }
 
@@ -116,9 +116,12 @@ inline void apply_entry(NeighbourList& nb, const Entry& e, const EntryResult& r,
   if (r.act || r.h.bonded) {  // keeps (or takes) a slot
     if (e.slot) {
       ps.hist[e.slot - 1] = r.h;
-      if (r.act) ps.f[e.slot - 1] = r.F;
+      if (r.act) {
+        ps.f[e.slot - 1] = r.F;
+        ps.tj[e.slot - 1] = r.tj;
+      }
     } else {
-      changes.take.push_back({e.k, r.h, r.act ? r.F : Vec3{}});
+      changes.take.push_back({e.k, r.h, r.act ? r.F : Vec3{}, r.act ? r.tj : Vec3{}});
     }
   } else if (e.slot) {  // let go: its history is clear now
     ps.of[e.k] = 0;
@@ -127,8 +130,8 @@ inline void apply_entry(NeighbourList& nb, const Entry& e, const EntryResult& r,
 }
 
 // Sphere-sphere contacts of row i of the neighbour list. The force and torque on sphere i are
-// summed here in row order (into sphere_force/torque[i]); the force on j (-f) is left in the
-// entry's slot for the gather (and the torque on j, where it is stored). Entries that do not
+// summed here in row order (into sphere_force/torque[i]); the force on j (-f) and the torque on
+// j are left in the entry's slot for the gather (the torque also per entry where nb.tj is kept). Entries that do not
 // touch write nothing: their history is already clear (no slot: History{}), so a far entry
 // costs one distance test. An entry that begins to touch (or to hold a bond) has no slot yet:
 // its history and force go to `changes`, and apply_pending gives it one before the gather.
@@ -145,7 +148,7 @@ void pair_row(const Model& m, State& s, size_t i, double width, const Eval& eval
     Entry e;
     if (far_entry(s, i, k, pi, ri, range, width, springs, nb, changes, e)) continue;
     EntryResult r;
-    near_entry(m, nb, s, e, springs, store_tj, eval, r);
+    near_entry(m, nb, s, e, springs, eval, r);
     apply_entry(nb, e, r, store_tj, Fi, Ti, changes);
   }
   s.sphere_force[i] = Fi;
@@ -236,11 +239,12 @@ __attribute__((target("avx2"))) void pair_rows_lanes(const Model& m, State& s, s
     for (size_t l = 0; l < lanes; ++l) {
       EntryResult& r = near.r[q0 + l];
       if (!out.ok[l]) {  // not a lane's case: the scalar path
-        near_entry(m, nb, s, *e[l], false, false, eval, r);
+        near_entry(m, nb, s, *e[l], false, eval, r);
         continue;
       }
       r.F = {out.F.x[l], out.F.y[l], out.F.z[l]};
       r.torque_i = {out.torque_i.x[l], out.torque_i.y[l], out.torque_i.z[l]};
+      r.tj = {out.torque_j.x[l], out.torque_j.y[l], out.torque_j.z[l]};
       r.h = h[l];
       r.h.tangential = {out.tangential.x[l], out.tangential.y[l], out.tangential.z[l]};
       r.h.aux = static_cast<float>(out.sqrt_a[l]);
@@ -254,21 +258,6 @@ __attribute__((target("avx2"))) void pair_rows_lanes(const Model& m, State& s, s
     s.sphere_force[i] = Fi;
     s.sphere_torque[i] = Ti;
   }
-}
-
-// The torque on sphere j (N m, about its centre) of the force -f that the row's sphere i exerts
-// on it, for a law without rolling torque: pair_row's lever arm from the same positions in the
-// same operations (the build has no contraction, -ffp-contract=off), so it is bit-identical to
-// the value pair_row would have stored.
-inline Vec3 torque_on_j(const State& s, uint32_t i, size_t j, double width, const Vec3& f) {
-  const double ri = s.sphere_radius[i], rj = s.sphere_radius[j];
-  Vec3 d = s.sphere_pos[i] - s.sphere_pos[j];
-  d.y = min_image(d.y, width);
-  const double dist = std::sqrt(norm2(d)), sum = ri + rj;
-  const Vec3 n = (1.0 / dist) * d;
-  const double overlap = sum - dist;
-  const Vec3 lj = (rj - 0.5 * overlap) * n;
-  return cross(lj, -f);
 }
 
 // Wall contacts of sphere i, added to its force and torque; slots not hit are freed. A sphere
@@ -359,8 +348,8 @@ WallOwnership wall_sphere(const Model& m, State& s, size_t i, Vec3& F, Vec3& T, 
 // The gather of spheres i0 .. i1 - 1 (a function of its own, not inlined: in contacts_team's
 // body its loop compiled ~10 instructions per sphere longer, callgrind, session 21).
 template <class Eval>
-__attribute__((noinline)) void gather_spheres(const Model& m, State& s, size_t i0, size_t i1, double width,
-                                              bool store_tj, const Eval& eval, WallSlotSet& scratch,
+__attribute__((noinline)) void gather_spheres(const Model& m, State& s, size_t i0, size_t i1, bool store_tj,
+                                              const Eval& eval, WallSlotSet& scratch,
                                               std::vector<WallSlots::NewOwner>& take, std::vector<uint32_t>& release) {
   const NeighbourList& nb = s.nb;
   for (size_t i = i0; i < i1; ++i) {
@@ -368,9 +357,9 @@ __attribute__((noinline)) void gather_spheres(const Model& m, State& s, size_t i
     for (uint32_t q = nb.rev_start[i]; q < nb.rev_start[i + 1]; ++q) {
       const uint32_t k = nb.rev_k[q];
       if (!nb.touching[k]) continue;
-      const Vec3& f = nb.force(k);
-      F -= f;
-      T += store_tj ? nb.tj[k] : torque_on_j(s, nb.rev_i[q], i, width, f);
+      const uint32_t slot = nb.slots.of[k] - 1;
+      F -= nb.slots.f[slot];
+      T += store_tj ? nb.tj[k] : nb.slots.tj[slot];
     }
     switch (wall_sphere(m, s, i, F, T, eval, scratch)) {
       case WallOwnership::Keep: break;
@@ -446,10 +435,10 @@ void contacts_team(const Model& m, State& s, const Eval& eval, StepSplits* split
   WallSlotSet scratch;
   std::vector<WallSlots::NewOwner> take;
   std::vector<uint32_t> release;
-  const bool store_tj = !nb.tj.empty();  // as pair_row: stored, or recomputed here
+  const bool store_tj = !nb.tj.empty();  // as pair_row: per entry, or in the slot
   const double t0 = loop_clock();
   const auto [g0, g1] = sp.gather.range(t, team, n);
-  gather_spheres(m, s, g0, g1, width, store_tj, eval, scratch, take, release);
+  gather_spheres(m, s, g0, g1, store_tj, eval, scratch, take, release);
   sp.gather.add_time(t, loop_clock() - t0);
   // a sphere reads only its own block, so the pool may change only once every sphere is done
   WallSlots& ws = s.walls;

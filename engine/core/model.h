@@ -75,8 +75,9 @@ struct Stepping {
   // the work); results are the same either way. 0 = always use the OpenMP threads.
   int parallel_min_spheres = 2048;
   // Keep the torque on j of every list entry (NeighbourList::tj, 24 B per entry) even when the
-  // law has no rolling model, instead of recomputing it in the gather: the same bits either way
-  // (tests/core/test_forces.cpp), 1-5 % faster, 70 B per sphere more (docs/performance.md).
+  // law has no rolling model; the gather then reads it there instead of in the touching pairs'
+  // slots (PairSlots::tj, session 22; before it, the gather recomputed it from the positions):
+  // the same bits either way (tests/core/test_forces.cpp), 70 B per sphere more.
   bool store_pair_torque = false;
   // Evaluate the sphere-sphere contacts of the fast JKR law four at a time in AVX2 vector lanes
   // where the CPU has AVX2 (engine/contact/kernels_lanes.h): the same bits as one at a time

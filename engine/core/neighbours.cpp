@@ -140,13 +140,10 @@ void build_reverse_index(NeighbourList& nb, size_t n) {
   for (size_t k = 0; k < m; ++k) ++nb.rev_start[nb.j[k] + 1];
   for (size_t i = 0; i < n; ++i) nb.rev_start[i + 1] += nb.rev_start[i];
   nb.rev_k.resize(m);
-  nb.rev_i.resize(m);
   std::vector<uint32_t> fill(nb.rev_start.begin(), nb.rev_start.end() - 1);
   for (size_t i = 0; i < n; ++i)
     for (uint32_t k = nb.start[i]; k < nb.start[i + 1]; ++k) {
-      const uint32_t q = fill[nb.j[k]]++;
-      nb.rev_k[q] = k;
-      nb.rev_i[q] = static_cast<uint32_t>(i);
+      nb.rev_k[fill[nb.j[k]]++] = k;
     }
 }
 

@@ -28,15 +28,14 @@ struct NeighbourList {
                                      // torque on i); empty when the law has no rolling model
   // the torque on j about its sphere centre (N m) per entry, for the gather onto j (i's side is
   // summed in its row), valid where touching[k]; only where stores_pair_torque (model.h: a
-  // rolling model, or asked for): otherwise the torque on j is the lever arm's cross product
-  // with -f alone, which the gather recomputes from the two positions in the same operations,
-  // bit for bit, instead of storing 24 B per entry
+  // rolling model, or asked for). Otherwise (and also then) the rows leave it in the entry's
+  // pair slot (PairSlots::tj), where the gather reads it: the same bits either way
   std::vector<Vec3> tj;
   std::vector<uint8_t> touching;     // 1 when the pair exerted a force this step (it then holds
                                      // a slot; so does a pair that holds a bond)
-  // transposed index: entries k with j[k] == s are rev_k[rev_start[s] .. rev_start[s+1]), and
-  // rev_i[q] is the row (sphere i) of entry rev_k[q]; written by build_reverse_index
-  std::vector<uint32_t> rev_start, rev_k, rev_i;
+  // transposed index: entries k with j[k] == s are rev_k[rev_start[s] .. rev_start[s+1]);
+  // written by build_reverse_index
+  std::vector<uint32_t> rev_start, rev_k;
   std::vector<Vec3> ref_pos;         // m, sphere positions at the last build
   int64_t builds = 0;                // number of builds so far
   bool valid = false;
@@ -81,7 +80,7 @@ inline bool list_may_miss_pairs(const LargestTwo& moved, double skin) {
 // rebuilt.
 bool update_neighbours(const Model& model, State& state, bool force_rebuild = false);
 
-// Rebuilds the transposed index (rev_start, rev_k, rev_i) of a list with n spheres from its start and j.
+// Rebuilds the transposed index (rev_start, rev_k) of a list with n spheres from its start and j.
 void build_reverse_index(NeighbourList& nb, size_t n);
 
 // Minimum-image y difference for a periodic domain of width w (w <= 0: not periodic):

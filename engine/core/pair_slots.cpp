@@ -21,14 +21,17 @@ void PairSlots::apply_pending() {
       free.pop_back();
       hist[s] = n.h;
       f[s] = n.f;
+      tj[s] = n.tj;
     } else {
       s = static_cast<uint32_t>(hist.size());
       if (hist.size() == hist.capacity()) {
         hist.reserve(with_room(hist.size()));
         f.reserve(with_room(f.size()));
+        tj.reserve(with_room(tj.size()));
       }
       hist.push_back(n.h);
       f.push_back(n.f);
+      tj.push_back(n.tj);
     }
     of[n.entry] = s + 1;
   }
@@ -40,22 +43,26 @@ void PairSlots::compact() {
   size_t used = 0;
   for (uint32_t s : of) used += s != 0;
   std::vector<contact::History> h2;
-  std::vector<Vec3> f2;
+  std::vector<Vec3> f2, tj2;
   h2.reserve(with_room(used));
   f2.reserve(with_room(used));
+  tj2.reserve(with_room(used));
   for (uint32_t& s : of)
     if (s) {
       h2.push_back(hist[s - 1]);
       f2.push_back(f[s - 1]);
+      tj2.push_back(tj[s - 1]);
       s = static_cast<uint32_t>(h2.size());
     }
   hist = std::move(h2);
   f = std::move(f2);
+  tj = std::move(tj2);
   std::vector<uint32_t>().swap(free);
 }
 
 const char* PairSlots::check() const {
-  if (f.size() != hist.size()) return "pair slots: histories and forces of unequal count";
+  if (f.size() != hist.size() || tj.size() != hist.size())
+    return "pair slots: histories, forces and torques of unequal count";
   const size_t n = hist.size();
   std::vector<char> owned(n, 0);
   for (uint32_t s : of)
@@ -76,10 +83,12 @@ PairSlots PairSlots::from_dense(const std::vector<contact::History>& hist, const
   for (size_t k = 0; k < hist.size(); ++k) used += holds(k);
   p.hist.reserve(with_room(used));  // as compact() leaves it (not push_back's doubling)
   p.f.reserve(with_room(used));
+  p.tj.reserve(with_room(used));
   for (size_t k = 0; k < hist.size(); ++k) {
     if (!holds(k)) continue;
     p.hist.push_back(hist[k]);
     p.f.push_back(k < f.size() ? f[k] : Vec3{});
+    p.tj.push_back({});
     p.of[k] = static_cast<uint32_t>(p.hist.size());
   }
   return p;

@@ -29,13 +29,18 @@ struct PairSlots {
                                         // (compute_contacts)
   std::vector<Vec3> f;                  // per slot: N, this step's force on the row's sphere i,
                                         // valid where the entry touches (compute_contacts)
+  std::vector<Vec3> tj;                 // per slot: N m, this step's torque on the partner j
+                                        // (where the list stores none per entry, nb.tj empty),
+                                        // valid where the entry touches: scratch of the force
+                                        // stage (its rows write it, its gather reads it; not in
+                                        // state files)
   std::vector<uint32_t> free;           // slots not in use; the last one freed is reused first
 
   // filled by the force stage's threads, applied by apply_pending (empty between steps)
   struct New {
     uint32_t entry;
     contact::History h;
-    Vec3 f;
+    Vec3 f, tj;
   };
   std::vector<New> pending_new;
   std::vector<uint32_t> pending_release;  // slot indices + 1 of entries that let go

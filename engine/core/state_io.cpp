@@ -102,6 +102,7 @@ void each_array(Io&& io, auto& s, uint32_t version = kVersion) {
   if (version >= 7) {
     io(s.nb.slots.of); io(s.nb.slots.hist); io(s.nb.slots.f); io(s.nb.slots.free);
     io(s.nb.roll); io(s.nb.tj);
+    if constexpr (reading) s.nb.slots.tj.assign(s.nb.slots.hist.size(), {});  // scratch, not stored
   } else {  // one history and force per entry (read only)
     std::vector<contact::History> hist;
     std::vector<Vec3> f;
@@ -211,7 +212,7 @@ void read_state(const std::string& in, size_t& pos, State& s, const std::string&
   for (size_t k = 0; k < s.nb.touching.size(); ++k)
     if (s.nb.touching[k] && !s.nb.slots.of[k]) throw InputError(origin + ": a touching pair without its history");
   if (s.nb.start.size() == ns + 1 && !s.nb.start.empty() && s.nb.start.back() == s.nb.j.size())
-    build_reverse_index(s.nb, ns);  // rev_i (not in the file); rev_start and rev_k come out as read
+    build_reverse_index(s.nb, ns);  // rev_start and rev_k come out as read
   else if (!s.nb.j.empty())
     throw InputError(origin + ": inconsistent state sizes (neighbour list)");
 }

@@ -71,6 +71,7 @@ void World::prepare() {
   ps.free = slot_free;
   ps.hist = slot_hist;
   ps.f.resize(slot_hist.size());
+  ps.tj.resize(slot_hist.size());
   state_.nb.touching = touching;
   state_.walls = walls;
   state_.nb.roll = roll;

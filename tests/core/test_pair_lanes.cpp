@@ -72,8 +72,8 @@ __attribute__((target("avx2"))) contact::lanes::PairLanesOut run_lanes(const Cas
 // from rest to 1 m/s (so that Newton takes from 0 to many steps after its warm start), offsets
 // of multi-sphere clumps, tangential springs from clear to far past the Coulomb limit
 // (sliding), warm starts from the last step's root and from poor guesses, and unbonded lanes.
-// Every lane the kernel takes must give pair_geom + evaluate_fast's force, torque on i,
-// spring and float root bit for bit; the lanes it declines must be those the scalar path
+// Every lane the kernel takes must give pair_geom + evaluate_fast's force, torques on i and on
+// j (forces.cpp near_entry's), spring and float root bit for bit; the lanes it declines must be those the scalar path
 // handles differently (negative overlap, no warm start, no bond).
 TEST(PairLanes, FourContactsInLanesGetTheBitsOfTheScalarLaw) {
   if (!cpu_has_avx2()) GTEST_SKIP() << "no AVX2 on this CPU: the lanes are not used";
@@ -148,9 +148,11 @@ TEST(PairLanes, FourContactsInLanesGetTheBitsOfTheScalarLaw) {
       const Vec3 Fl{out.F.x[l], out.F.y[l], out.F.z[l]};
       const Vec3 Tl{out.torque_i.x[l], out.torque_i.y[l], out.torque_i.z[l]};
       const Vec3 tl{out.tangential.x[l], out.tangential.y[l], out.tangential.z[l]};
-      const Vec3 T = cross(li, F) + M;
+      const Vec3 Tjl{out.torque_j.x[l], out.torque_j.y[l], out.torque_j.z[l]};
+      const Vec3 T = cross(li, F) + M, Tj = cross(lj, -F) - M;
       ASSERT_TRUE(same_bits(F, Fl)) << "group " << group << " lane " << l;
       ASSERT_TRUE(same_bits(T, Tl)) << "group " << group << " lane " << l;
+      ASSERT_TRUE(same_bits(Tj, Tjl)) << "group " << group << " lane " << l;
       ASSERT_TRUE(same_bits(h.tangential, tl)) << "group " << group << " lane " << l;
       const float aux = static_cast<float>(out.sqrt_a[l]);
       ASSERT_TRUE(same_bits(h.aux, aux)) << "group " << group << " lane " << l;

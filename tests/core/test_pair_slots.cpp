@@ -12,7 +12,7 @@ using namespace spreadlab;
 namespace {
 
 PairSlots::New contact_at(uint32_t entry, double t) {
-  PairSlots::New n{entry, {}, {t, 2 * t, 0}};
+  PairSlots::New n{entry, {}, {t, 2 * t, 0}, {0, 0, 3 * t}};
   n.h.tangential = {t, 0, 0};
   return n;
 }
@@ -32,6 +32,7 @@ TEST(PairSlots, SlotsAreHandedOutInEntryOrderWhateverTheRequestOrder) {
   EXPECT_EQ(a.of[7], 3u);
   EXPECT_EQ(a.history(7).tangential.x, 7.0);
   EXPECT_EQ(a.f[2].y, 14.0);
+  EXPECT_EQ(a.tj[2].z, 21.0);  // the torque on j travels with its force
   EXPECT_EQ(a.history(3).tangential.x, 0.0);  // no slot: a clear history
   EXPECT_TRUE(a.pending_new.empty());
   EXPECT_STREQ(a.check(), "");
@@ -84,6 +85,7 @@ TEST(PairSlots, CompactRenumbersInEntryOrderAndKeepsEachEntrysContents) {
   EXPECT_EQ(p.of[5], 2u);
   EXPECT_EQ(p.history(4).tangential.x, 4.0);
   EXPECT_EQ(p.f[p.of[5] - 1].y, 10.0);
+  EXPECT_EQ(p.tj[p.of[5] - 1].z, 15.0);
   EXPECT_GE(p.hist.capacity(), 2u + 64u);  // room to grow by steps, not by doubling
   EXPECT_STREQ(p.check(), "");
 }
@@ -101,6 +103,7 @@ TEST(PairSlots, FromDenseGivesASlotToEveryTouchingOrBondedEntry) {
   EXPECT_EQ(p.of, (std::vector<uint32_t>{0, 1, 2, 3, 0}));
   EXPECT_EQ(p.history(1).tangential.x, 1.0);
   EXPECT_EQ(p.f[0].z, 1.0);
+  EXPECT_EQ(p.tj.size(), p.n_slots());  // scratch of the force stage, not in old files
   EXPECT_EQ(p.history(2).bonded, 1u);
   EXPECT_EQ(p.history(3).aux, 0.5f);
   EXPECT_STREQ(p.check(), "");
@@ -111,6 +114,7 @@ TEST(PairSlots, CheckFindsSlotsOutOfRangeOwnedTwiceOrLost) {
   p.of = {1, 2, 0};
   p.hist.resize(2);
   p.f.resize(2);
+  p.tj.resize(2);
   EXPECT_STREQ(p.check(), "");
   p.of[2] = 3;
   EXPECT_NE(std::string(p.check()), "");  // out of range
@@ -126,6 +130,9 @@ TEST(PairSlots, CheckFindsSlotsOutOfRangeOwnedTwiceOrLost) {
   EXPECT_STREQ(p.check(), "");
   p.f.resize(3);
   EXPECT_NE(std::string(p.check()), "");  // unequal arrays
+  p.f.resize(2);
+  p.tj.resize(1);
+  EXPECT_NE(std::string(p.check()), "");
 }
 
 }  // namespace

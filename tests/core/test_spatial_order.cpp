@@ -143,9 +143,6 @@ TEST(SpatialOrder, SpheresWallSlotsAndListFollowTheirClumps) {
   for (size_t q = 0; q + 1 < s.nb.rev_start.size(); ++q)
     for (uint32_t r = s.nb.rev_start[q]; r < s.nb.rev_start[q + 1]; ++r) {
       ASSERT_EQ(s.nb.j[s.nb.rev_k[r]], q);
-      // rev_i: the row that holds the entry
-      ASSERT_GE(s.nb.rev_k[r], s.nb.start[s.nb.rev_i[r]]);
-      ASSERT_LT(s.nb.rev_k[r], s.nb.start[s.nb.rev_i[r] + 1]);
     }
   // a permutation and its inverse give the state back, bit for bit
   std::vector<uint32_t> inv(n);
