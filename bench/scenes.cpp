@@ -261,7 +261,8 @@ MemoryBreakdown memory_breakdown(const World& w) {
   b.clumps = cap(s.clump_type) + cap(s.clump_first_sphere) + cap(s.pos) + cap(s.quat) + cap(s.vel) +
              cap(s.angmom) + cap(s.omega) + cap(s.force) + cap(s.torque) + cap(s.clump_contact);
   b.spheres = cap(s.sphere_clump) + cap(s.sphere_radius) + cap(s.sphere_pos) + cap(s.sphere_offset) +
-              cap(s.sphere_force) + cap(s.sphere_torque) + cap(s.nb.start) + cap(s.nb.rev_start) + cap(s.nb.ref_pos);
+              cap(s.sphere_force) + cap(s.sphere_torque) + cap(s.nb.start) + cap(s.nb.rev_start) + cap(s.nb.ref_pos) +
+              cap(s.nb.near_walls);
   b.wall_contacts = cap(s.walls.block) + cap(s.walls.key) + cap(s.walls.hist) + cap(s.walls.roll) +
                     cap(s.walls.free_blocks);
   b.pair_list = cap(s.nb.j) + cap(s.nb.slots.of) + cap(s.nb.slots.hist) + cap(s.nb.slots.f) + cap(s.nb.slots.tj) +

@@ -267,10 +267,11 @@ __attribute__((target("avx2"))) void pair_rows_lanes(const Model& m, State& s, s
 enum class WallOwnership { Keep, Take, Release };
 
 template <class Eval>
-WallOwnership wall_sphere(const Model& m, State& s, size_t i, Vec3& F, Vec3& T, const Eval& eval,
+WallOwnership wall_sphere(const Model& m, State& s, size_t i, uint8_t near, Vec3& F, Vec3& T, const Eval& eval,
                           WallSlotSet& scratch_set) {
   WallSlots& ws = s.walls;
   const bool owned = ws.block[i] != 0;
+  if (!owned && !near) return WallOwnership::Keep;  // no wall slots, no wall near
   uint32_t* keys = nullptr;
   contact::History* hists = nullptr;
   Vec3* springs = nullptr;
@@ -330,7 +331,7 @@ WallOwnership wall_sphere(const Model& m, State& s, size_t i, Vec3& F, Vec3& T, 
       keys[used] = w.key;  // a bond or bridge still holds at negative overlap
       seen[used] = true;
     }
-  });
+  }, near);
   if (!keys) return WallOwnership::Keep;  // no block, no wall near
   bool any = false;
   for (int q = 0; q < kWallSlots; ++q) {
@@ -352,6 +353,12 @@ __attribute__((noinline)) void gather_spheres(const Model& m, State& s, size_t i
                                               const Eval& eval, WallSlotSet& scratch,
                                               std::vector<WallSlots::NewOwner>& take, std::vector<uint32_t>& release) {
   const NeighbourList& nb = s.nb;
+  // the walls each sphere may touch (NeighbourList::near_walls): the blade for all once it has
+  // moved a skin since the build, every wall for all when the list does not say
+  const bool marked = nb.near_walls.size() == s.n_spheres();
+  const bool blade_moved = std::abs(s.blade.x_front - nb.blade_x_at_build) +
+                               std::abs(s.blade.z_edge - nb.blade_z_at_build) >= m.stepping.skin;
+  const uint8_t all = marked ? (blade_moved ? kNearBlade : 0) : kNearAny;
   for (size_t i = i0; i < i1; ++i) {
     Vec3 F = s.sphere_force[i], T = s.sphere_torque[i];
     for (uint32_t q = nb.rev_start[i]; q < nb.rev_start[i + 1]; ++q) {
@@ -361,7 +368,8 @@ __attribute__((noinline)) void gather_spheres(const Model& m, State& s, size_t i
       F -= nb.slots.f[slot];
       T += store_tj ? nb.tj[k] : nb.slots.tj[slot];
     }
-    switch (wall_sphere(m, s, i, F, T, eval, scratch)) {
+    const uint8_t near = static_cast<uint8_t>(all | (marked ? nb.near_walls[i] : 0));
+    switch (wall_sphere(m, s, i, near, F, T, eval, scratch)) {
       case WallOwnership::Keep: break;
       case WallOwnership::Take: take.push_back({static_cast<uint32_t>(i), scratch}); break;
       case WallOwnership::Release: release.push_back(static_cast<uint32_t>(i)); break;

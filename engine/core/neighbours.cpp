@@ -5,6 +5,7 @@
 
 #include "engine/core/model.h"
 #include "engine/core/state.h"
+#include "engine/core/walls.h"
 
 namespace spreadlab {
 
@@ -234,6 +235,12 @@ bool update_neighbours(const Model& model, State& s, bool force_rebuild) {
   else std::vector<Vec3>().swap(nb.tj);  // freed, not only emptied (forces.cpp recomputes it)
   build_reverse_index(nb, n);
   nb.ref_pos = s.sphere_pos;
+  nb.near_walls.resize(n);
+  nb.blade_x_at_build = s.blade.x_front;
+  nb.blade_z_at_build = s.blade.z_edge;
+#pragma omp parallel for schedule(static)
+  for (size_t i = 0; i < n; ++i)
+    nb.near_walls[i] = walls_near(model, s.blade, s.sphere_pos[i], s.sphere_radius[i], model.interaction_range, skin, 2 * skin);
   nb.valid = true;
   ++nb.builds;
   return true;

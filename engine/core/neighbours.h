@@ -37,6 +37,14 @@ struct NeighbourList {
   // written by build_reverse_index
   std::vector<uint32_t> rev_start, rev_k;
   std::vector<Vec3> ref_pos;         // m, sphere positions at the last build
+  // per sphere, the walls it may touch before the next build (walls.h walls_near bits): at the
+  // build, the base and planes within its reach + the skin (no sphere moves the skin before the
+  // next build), the blade within its reach + twice the skin (the gather looks at the blade for
+  // every sphere once the blade has moved a skin since the build). Another size
+  // than the spheres' (a list read, re-sorted or grown since its build): every wall near.
+  // Written by update_neighbours, read by the force stage's gather
+  std::vector<uint8_t> near_walls;
+  double blade_x_at_build = 0, blade_z_at_build = 0;  // m, the blade's x_front and z_edge then
   int64_t builds = 0;                // number of builds so far
   bool valid = false;
 

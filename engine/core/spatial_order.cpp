@@ -88,6 +88,10 @@ void permute_list(NeighbourList& nb, const std::vector<uint32_t>& smap) {
   build_reverse_index(out, n);
   out.ref_pos.resize(n);
   for (size_t i = 0; i < n; ++i) out.ref_pos[smap[i]] = nb.ref_pos[i];
+  if (nb.near_walls.size() == n) {  // else unknown: every sphere near
+    out.near_walls.resize(n);
+    for (size_t i = 0; i < n; ++i) out.near_walls[smap[i]] = nb.near_walls[i];
+  }
   out.builds = nb.builds;
   out.valid = true;
   nb = std::move(out);

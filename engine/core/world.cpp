@@ -53,7 +53,10 @@ int World::add_clump(int type, const Vec3& pos, const Quat& q, const Vec3& vel, 
 
 void World::prepare() {
   update_spheres(model_, state_);
-  update_neighbours(model_, state_, !state_.nb.valid || state_.nb.start.size() != state_.n_spheres() + 1);
+  // a list kept from another World (another model: its walls, reach, skin) does not say which
+  // walls are near: every sphere looks at every wall until the next build
+  if (!update_neighbours(model_, state_, !state_.nb.valid || state_.nb.start.size() != state_.n_spheres() + 1))
+    state_.nb.near_walls.clear();
   // forces of the current state for the first half-kick, without advancing the contact history
   // (tangential springs, bonds): the next step's compute_contacts does that, once
   // (the touching flags too: an entry that does not touch must keep a clear history)
@@ -81,6 +84,7 @@ void World::prepare() {
 }
 
 void World::set_ready() {
+  state_.nb.near_walls.clear();  // as in prepare: perhaps another model's
   refresh_clump_contact(model_, state_);
   size_clump_loads(model_, state_);
   ready_ = true;

@@ -8,13 +8,20 @@
 //   (Johnson 1985, sec. 4.2). Tolerance: 1 % of the elastic sink d h/d(d) below the rigid height.
 // - the blade, a box moving in +x at its speed, pushes spheres ahead of it and lets none
 //   through (the gap under it is smaller than the spheres).
+// - walls_near, the walls a sphere may touch before the next list build: no hit of a wall it
+//   says is far, for any sphere and blade moves within the margins; the force stage that skips
+//   the far walls steps a scene of spheres falling on the base and pushed by the blade to the
+//   bits of the one that looks at every wall for every sphere.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 #include <vector>
 
+#include <random>
+
 #include "engine/contact/registry.h"
+#include "engine/core/hash.h"
 #include "engine/core/walls.h"
 #include "engine/core/world.h"
 
@@ -218,6 +225,141 @@ TEST(Walls, BaseShortcutsGiveTheHitsOfThePlainDistanceRule) {
   std::printf("base shortcut: %d hits over 4000 positions, %d within 1e-9 of the boundary\n", hits, near_boundary);
   EXPECT_GT(hits, 1000);
   EXPECT_GT(near_boundary, 100);
+}
+
+// walls_near(p0, blade0) against for_wall_hits(p0 + move, blade0 + blade move): a base, plane or
+// blade hit after moves within the margins (the sphere's below `margin`, the sphere's and the
+// blade's together below `blade_margin`) must have its bit set. The spheres are drawn in a band
+// a few margins wide around each wall's reach, the moves mostly near their bound, so that the
+// test fails if a margin is taken smaller (checked with half of it and without the rounding
+// factor's margin halved).
+TEST(Walls, WallsNearMissesNoHitAfterMovesWithinTheMargins) {
+  const double r = 10e-6, range = 2e-8, margin = 4e-6, blade_margin = 2 * margin;
+  Model m = base_model(r, 0.5);
+  m.planes.push_back({{0, 0, 0}, {1, 0, 0}, 0});                 // end wall at x = 0
+  m.planes.push_back({{20 * kPitch, 0, 0}, {-1, 0, 0}, 0});      // and at x = L
+  m.blade.enabled = true;
+  m.blade.thickness = 50e-6;
+  m.blade.height = 100e-6;
+  m.domain.periodic_y = true;
+  m.domain.width = 100e-6;
+  std::mt19937_64 rng(5);
+  auto uni = [&]() { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };  // [0, 1)
+  auto ball = [&](double len) {  // a vector of length len, random direction
+    Vec3 v;
+    do v = {2 * uni() - 1, 2 * uni() - 1, 2 * uni() - 1};
+    while (norm2(v) > 1 || norm2(v) < 1e-6);
+    return (len / norm(v)) * v;
+  };
+  int checked = 0, far_then_hit_unmoved = 0, clear_near_boundary = 0, violations = 0;
+  for (int i = 0; i < 200000; ++i) {
+    BladeState b0;
+    b0.x_front = 8 * kPitch;
+    b0.z_edge = 20e-6;
+    const int wall = i % 4;  // draw near: 0 the base, 1 the end wall at 0, 2 at L, 3 the blade
+    const double band = (r + range + 2.5 * blade_margin) * uni();
+    Vec3 p0;
+    if (wall == 0) p0 = {kPitch * 20 * uni(), 50e-6 * uni(), band};
+    else if (wall == 1) p0 = {band, 50e-6 * uni(), 200e-6 * uni()};
+    else if (wall == 2) p0 = {20 * kPitch - band, 50e-6 * uni(), 200e-6 * uni()};
+    else {
+      // beside a face or a corner of the blade's box
+      const double x0 = b0.x_front - m.blade.thickness, x1 = b0.x_front, z0 = b0.z_edge, z1 = z0 + m.blade.height;
+      const Vec3 c{x0 + (x1 - x0) * uni(), 0, z0 + (z1 - z0) * uni()};
+      const int face = static_cast<int>(rng() % 6);
+      p0 = c;
+      if (face == 0) p0.x = x1 + band;
+      else if (face == 1) p0.x = x0 - band;
+      else if (face == 2) p0.z = z0 - band;
+      else if (face == 3) p0.z = z1 + band;
+      else {  // a corner
+        const double th = 2 * std::numbers::pi * uni();
+        p0 = {(face == 4 ? x1 : x0) + band * std::abs(std::cos(th)) * (face == 4 ? 1 : -1), 0, z0 - band * std::abs(std::sin(th))};
+      }
+      p0.y = 50e-6 * uni();
+    }
+    const uint8_t near = walls_near(m, b0, p0, r, range, margin, blade_margin);
+    // the sphere's move: up to the margin (most near it); the blade's: up to what is left of its
+    // margin, split between x and z
+    const double ms = margin * (1 - std::pow(uni(), 4)) * (1 - 1e-12);
+    const Vec3 move = ball(ms);
+    const double left = (blade_margin - ms) * (1 - 1e-12), bx = left * uni();
+    BladeState b1 = b0;
+    b1.x_front += (rng() & 1 ? bx : -bx);
+    b1.z_edge += (rng() & 1 ? 1 : -1) * (left - bx) * uni();
+    bool unmoved_hit = false;
+    for_wall_hits(m, b0, p0, r, range, [&](const WallHit&) { unmoved_hit = true; });
+    for_wall_hits(m, b1, p0 + move, r, range, [&](const WallHit& w) {
+      const uint32_t id = (w.key - 1) >> 24;
+      const uint8_t bit = id == kWallBlade ? kNearBlade : kNearStatic;
+      if (!(near & bit) && violations++ == 0)
+        ADD_FAILURE() << "case " << i << ": wall " << id << " hit after moves within the margins, at p0 = (" << p0.x
+                      << ", " << p0.z << ")";
+      ++checked;
+      far_then_hit_unmoved += !unmoved_hit;
+    });
+    // a clear bit within half a margin of its boundary: the draws reach the edge of the rule
+    if (wall == 3 && !(near & kNearBlade) && band < r + range + 1.5 * blade_margin) ++clear_near_boundary;
+    if (wall < 3 && !(near & kNearStatic) && band < r + range + 1.5 * margin) ++clear_near_boundary;
+  }
+  std::printf("walls_near: %d hits after the moves checked (%d not hits before them), %d clear bits within "
+              "half a margin of the rule's boundary\n", checked, far_then_hit_unmoved, clear_near_boundary);
+  EXPECT_EQ(violations, 0);
+  EXPECT_GT(checked, 10000);
+  EXPECT_GT(far_then_hit_unmoved, 1000);
+  EXPECT_GT(clear_near_boundary, 1000);
+}
+
+// Spheres falling on the rough base beside end walls, pushed by the blade, stepped with the
+// force stage skipping the walls the list build found far (NeighbourList::near_walls) and with
+// the marks dropped before every step (every sphere looks at every wall): the same bits. The
+// blade comes from afar, fast (2 m/s: a skin in ~100 steps, while the slowly falling spheres
+// rebuild the list more rarely), so the gather's rule for a blade that has moved a skin since
+// the build is needed too. Fails when walls_near's
+// margins are taken too small (checked: without them) and without that rule (checked).
+TEST(Walls, SkippingTheFarWallsKeepsTheBits) {
+  const double r = 10e-6;
+  int blade_moved = 0;  // steps whose gather looked at the blade for all: it had moved a skin
+  auto run = [&](bool marks, int* far_seen) {
+    Model m = base_model(r, 0.5);
+    m.planes.push_back({{0, 0, 0}, {1, 0, 0}, 0});
+    m.planes.push_back({{20 * kPitch, 0, 0}, {-1, 0, 0}, 0});
+    m.blade.enabled = true;
+    m.blade.thickness = 40e-6;
+    m.blade.height = 150e-6;
+    m.domain.periodic_y = true;
+    m.domain.width = 60e-6;
+    m.stepping.parallel_min_spheres = 0;
+    World w(std::move(m));
+    State& s = w.state();
+    s.blade.x_front = -200e-6;  // behind the end wall at x = 0 (it passes through it), reaching the spheres after ~5,000 steps
+    s.blade.z_edge = s.blade.target_z_edge = 15e-6;
+    s.blade.speed = 2.0;
+    std::mt19937_64 rng(3);
+    auto uni = [&]() { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+    for (int k = 0; k < 120; ++k)  // a jittered lattice over the base, its ends next to the end walls
+      w.add_clump(0, {1.2 * r + (k % 30) * 30e-6 + 3e-6 * uni(), 15e-6 + 30e-6 * ((k / 30) % 2) + 3e-6 * uni(),
+                      30e-6 + 30e-6 * (k / 60) + 3e-6 * uni()});
+    for (size_t c = 0; c < s.n_clumps(); ++c) s.vel[c] = {0.1 * (uni() - 0.5), 0, -0.1 * uni()};
+    w.prepare();
+    for (int k = 0; k < 9000; ++k) {
+      if (!marks) s.nb.near_walls.clear();
+      w.step();
+      if (marks && s.nb.near_walls.size() == s.n_spheres()) {
+        for (uint8_t n : s.nb.near_walls) *far_seen += n == 0;
+        blade_moved += std::abs(s.blade.x_front - s.nb.blade_x_at_build) >= w.model().stepping.skin;
+      }
+    }
+    return state_hash(s);
+  };
+  int far_seen = 0, unused = 0;
+  const uint64_t with_marks = run(true, &far_seen), without = run(false, &unused);
+  std::printf("far walls skipped %d times (sphere-steps), the blade a skin from its place at the build on %d "
+              "steps; hashes %016llx, %016llx\n", far_seen, blade_moved,
+              static_cast<unsigned long long>(with_marks), static_cast<unsigned long long>(without));
+  EXPECT_GT(far_seen, 100000);
+  EXPECT_GT(blade_moved, 100);
+  EXPECT_EQ(with_marks, without);
 }
 
 }  // namespace
