@@ -68,7 +68,8 @@ inline bool far_entry(const State& s, size_t i, uint32_t k, const Vec3& pi, doub
   const double dist2 = norm2(d), sum = ri + rj;
   const uint32_t slot = ps.of[k];  // a slot: touching or bonded
   if (dist2 >= (sum + range) * (sum + range) || dist2 <= 0) {
-    if (slot) {
+    if (slot) {  // (without a slot it did not touch: its rev_slot is clear already)
+      nb.rev_slot[nb.rev_of[k]] = 0;
       nb.touching[k] = 0;
       ps.of[k] = 0;
       changes.release.push_back(slot);
@@ -108,6 +109,7 @@ inline void apply_entry(NeighbourList& nb, const Entry& e, const EntryResult& r,
                         RowSlotChanges& changes) {
   PairSlots& ps = nb.slots;
   nb.touching[e.k] = r.act ? 1 : 0;
+  nb.rev_slot[nb.rev_of[e.k]] = r.act ? e.slot : 0;  // a new contact's: once it has a slot
   if (r.act) {
     Fi += r.F;
     Ti += r.torque_i;
@@ -362,11 +364,10 @@ __attribute__((noinline)) void gather_spheres(const Model& m, State& s, size_t i
   for (size_t i = i0; i < i1; ++i) {
     Vec3 F = s.sphere_force[i], T = s.sphere_torque[i];
     for (uint32_t q = nb.rev_start[i]; q < nb.rev_start[i + 1]; ++q) {
-      const uint32_t k = nb.rev_k[q];
-      if (!nb.touching[k]) continue;
-      const uint32_t slot = nb.slots.of[k] - 1;
+      if (!nb.rev_slot[q]) continue;  // does not touch
+      const uint32_t slot = nb.rev_slot[q] - 1;
       F -= nb.slots.f[slot];
-      T += store_tj ? nb.tj[k] : nb.slots.tj[slot];
+      T += store_tj ? nb.tj[nb.rev_k[q]] : nb.slots.tj[slot];
     }
     const uint8_t near = static_cast<uint8_t>(all | (marked ? nb.near_walls[i] : 0));
     switch (wall_sphere(m, s, i, near, F, T, eval, scratch)) {
@@ -437,7 +438,13 @@ void contacts_team(const Model& m, State& s, const Eval& eval, StepSplits* split
   // threads), and the gather waits for it (it reads the new contacts' forces from their slots)
 #pragma omp barrier
 #pragma omp single
-  nb.slots.apply_pending();
+  {
+    static thread_local std::vector<uint32_t> given;  // the entries given a slot (kept: no reallocation)
+    given.clear();
+    nb.slots.apply_pending(&given);
+    for (uint32_t k : given)
+      if (nb.touching[k]) nb.rev_slot[nb.rev_of[k]] = nb.slots.of[k];
+  }
   // gather: row entries (summed in pair_row, sphere is i) then transposed entries (sphere is
   // j), then walls: a fixed order whatever the thread count
   WallSlotSet scratch;

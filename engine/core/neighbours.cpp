@@ -141,10 +141,14 @@ void build_reverse_index(NeighbourList& nb, size_t n) {
   for (size_t k = 0; k < m; ++k) ++nb.rev_start[nb.j[k] + 1];
   for (size_t i = 0; i < n; ++i) nb.rev_start[i + 1] += nb.rev_start[i];
   nb.rev_k.resize(m);
+  nb.rev_of.resize(m);
+  nb.rev_slot.assign(m, 0u);
   std::vector<uint32_t> fill(nb.rev_start.begin(), nb.rev_start.end() - 1);
   for (size_t i = 0; i < n; ++i)
     for (uint32_t k = nb.start[i]; k < nb.start[i + 1]; ++k) {
-      nb.rev_k[fill[nb.j[k]]++] = k;
+      const uint32_t q = fill[nb.j[k]]++;
+      nb.rev_k[q] = k;
+      nb.rev_of[k] = q;
     }
 }
 

@@ -33,9 +33,16 @@ struct NeighbourList {
   std::vector<Vec3> tj;
   std::vector<uint8_t> touching;     // 1 when the pair exerted a force this step (it then holds
                                      // a slot; so does a pair that holds a bond)
-  // transposed index: entries k with j[k] == s are rev_k[rev_start[s] .. rev_start[s+1]);
-  // written by build_reverse_index
-  std::vector<uint32_t> rev_start, rev_k;
+  // transposed index: entries k with j[k] == s are rev_k[rev_start[s] .. rev_start[s+1]), and
+  // rev_of[k] is entry k's place there (rev_k[rev_of[k]] == k); written by build_reverse_index
+  std::vector<uint32_t> rev_start, rev_k, rev_of;
+  // per place q of the transposed index: 1 + the pair slot of entry rev_k[q] where it touches
+  // this step, 0 where it does not: scratch of the force stage (the rows write it for every
+  // entry that is near or holds a slot, for the new contacts once their slots are handed out;
+  // the gather reads it in sequence instead of looking up each entry's touching flag and then
+  // its slot). Where it is not 0 the entry holds that slot, so an entry without one needs no
+  // write; whatever renumbers or restores the slots clears it (build_reverse_index, prepare)
+  std::vector<uint32_t> rev_slot;
   std::vector<Vec3> ref_pos;         // m, sphere positions at the last build
   // per sphere, the walls it may touch before the next build (walls.h walls_near bits): at the
   // build, the base and planes within its reach + the skin (no sphere moves the skin before the
@@ -88,7 +95,7 @@ inline bool list_may_miss_pairs(const LargestTwo& moved, double skin) {
 // rebuilt.
 bool update_neighbours(const Model& model, State& state, bool force_rebuild = false);
 
-// Rebuilds the transposed index (rev_start, rev_k) of a list with n spheres from its start and j.
+// Rebuilds the transposed index (rev_start, rev_k, rev_of; rev_slot sized, clear) of a list with n spheres from its start and j.
 void build_reverse_index(NeighbourList& nb, size_t n);
 
 // Minimum-image y difference for a periodic domain of width w (w <= 0: not periodic):

@@ -9,7 +9,7 @@ namespace {
 size_t with_room(size_t n) { return n + n / 8 + 64; }
 }  // namespace
 
-void PairSlots::apply_pending() {
+void PairSlots::apply_pending(std::vector<uint32_t>* given) {
   if (pending_new.empty() && pending_release.empty()) return;
   std::sort(pending_release.begin(), pending_release.end());
   std::sort(pending_new.begin(), pending_new.end(), [](const New& a, const New& b) { return a.entry < b.entry; });
@@ -34,6 +34,7 @@ void PairSlots::apply_pending() {
       tj.push_back(n.tj);
     }
     of[n.entry] = s + 1;
+    if (given) given->push_back(n.entry);
   }
   pending_new.clear();
   pending_release.clear();

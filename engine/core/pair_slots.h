@@ -52,8 +52,8 @@ struct PairSlots {
   }
   size_t n_slots() const { return hist.size(); }
   // Frees the released slots (sorted), then gives the new entries (sorted) a slot each, the
-  // free ones first.
-  void apply_pending();
+  // free ones first; `given` (if not null) receives those entries, in that order.
+  void apply_pending(std::vector<uint32_t>* given = nullptr);
   // Renumbers the slots in entry order, none free; the pool keeps 1/8 of room to grow.
   void compact();
   // "" when consistent (every entry's slot in range and owned once, the free ones unowned).

@@ -75,6 +75,7 @@ void World::prepare() {
   ps.hist = slot_hist;
   ps.f.resize(slot_hist.size());
   ps.tj.resize(slot_hist.size());
+  std::fill(state_.nb.rev_slot.begin(), state_.nb.rev_slot.end(), 0u);  // the new contacts' slots are gone
   state_.nb.touching = touching;
   state_.walls = walls;
   state_.nb.roll = roll;

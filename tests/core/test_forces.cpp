@@ -9,10 +9,12 @@
 #include <cstdio>
 #include <memory>
 #include <random>
+#include <vector>
 
 #include "engine/contact/registry.h"
 #include "engine/core/hash.h"
 #include "engine/core/world.h"
+#include "small_packing.h"
 
 using namespace spreadlab;
 
@@ -161,8 +163,8 @@ INSTANTIATE_TEST_SUITE_P(Rolling, ClumpImpact, ::testing::Values("none", "cdt", 
 
 namespace {
 
-// The torque on j: recomputed in the gather (the default without a rolling model) or stored
-// per entry (Stepping::store_pair_torque) give the same bits: frictional, cohesive, unequal
+// The torque on j: left in the touching pair's slot (the default without a rolling model) or
+// stored per entry (Stepping::store_pair_torque) give the same bits: frictional, cohesive, unequal
 // spheres in clumps of two, in a box, under gravity, so lever arms of both lengths, sliding and
 // rolling all enter the torques.
 std::unique_ptr<World> pair_torque_world(bool store) {
@@ -194,7 +196,7 @@ std::unique_ptr<World> pair_torque_world(bool store) {
   return w;
 }
 
-TEST(Forces, TorqueOnPartnerRecomputedInTheGatherIsBitIdenticalToTheStoredOne) {
+TEST(Forces, TorqueOnPartnerInThePairSlotIsBitIdenticalToTheStoredOne) {
   auto a = pair_torque_world(false), b = pair_torque_world(true);
   size_t contact_steps = 0;
   for (int k = 0; k < 30000; ++k) {
@@ -202,7 +204,7 @@ TEST(Forces, TorqueOnPartnerRecomputedInTheGatherIsBitIdenticalToTheStoredOne) {
     b->step();
     for (uint8_t t : a->state().nb.touching) contact_steps += t;
   }
-  EXPECT_TRUE(a->state().nb.tj.empty());   // recomputed: nothing stored
+  EXPECT_TRUE(a->state().nb.tj.empty());   // in the slots: nothing per entry
   EXPECT_EQ(b->state().nb.tj.size(), b->state().nb.size());
   EXPECT_GT(contact_steps, 100000u);       // a settled pile: contacts all along
   EXPECT_EQ(hash_hex(state_hash(a->state())), hash_hex(state_hash(b->state())));
@@ -211,6 +213,79 @@ TEST(Forces, TorqueOnPartnerRecomputedInTheGatherIsBitIdenticalToTheStoredOne) {
     ASSERT_EQ(a->state().sphere_torque[i].y, b->state().sphere_torque[i].y) << i;
     ASSERT_EQ(a->state().sphere_torque[i].z, b->state().sphere_torque[i].z) << i;
   }
+}
+
+// The gather's view of the touching pairs (NeighbourList::rev_slot, per place of the transposed
+// index): after every step, 1 + the slot of each touching entry and 0 for every other, through
+// new contacts (slots handed out after the rows), contacts that let go, list rebuilds and a
+// prepare (which restores the slots) in mid-run. Fails
+// without the hand-out's fix-up or the prepare's clearing (checked).
+TEST(Forces, TheGathersSlotIndexHoldsExactlyTheTouchingEntries) {
+  auto w = test::small_packing(test::threaded_spec(11));  // settling: contacts made and lost
+  const NeighbourList& nb = w->state().nb;
+  size_t touching = 0, new_contacts = 0, let_go = 0;
+  std::vector<uint8_t> before;
+  for (int k = 0; k < 20000; ++k) {
+    if (k == 7000) {
+      w->invalidate();
+      w->prepare();
+    }
+    before = nb.touching;
+    const int64_t builds = nb.builds;
+    w->step();
+    ASSERT_EQ(nb.rev_slot.size(), nb.size());
+    for (size_t q = 0; q < nb.size(); ++q) {
+      const uint32_t e = nb.rev_k[q];
+      ASSERT_EQ(nb.rev_of[e], q);
+      const uint32_t want = nb.touching[e] ? nb.slots.of[e] : 0u;
+      ASSERT_NE(nb.touching[e] ? nb.slots.of[e] : 1u, 0u) << "a touching entry without a slot";
+      ASSERT_EQ(nb.rev_slot[q], want) << "step " << k << ", entry " << e;
+      touching += nb.touching[e];
+      new_contacts += nb.builds == builds && nb.touching[e] && !before[e];
+      let_go += nb.builds == builds && !nb.touching[e] && before[e];
+    }
+  }
+  std::printf("rev_slot: %zu touching entry-steps, %zu new contacts, %zu let go\n", touching, new_contacts, let_go);
+  EXPECT_GT(touching, 100000u);
+  EXPECT_GT(new_contacts, 1000u);
+  EXPECT_GT(let_go, 1000u);
+}
+
+// A prepare whose evaluation finds a contact the state it restores has no slot for (a sphere
+// moved onto another between steps) must not leave the gather a stale slot for it: moved back
+// apart before the next step, the pair is far, holds no slot, and its place must read 0.
+// (Without World::prepare's clearing of rev_slot it reads the slot of the prepare's contact;
+// checked.)
+TEST(Forces, APrepareLeavesTheGatherNoSlotOfAContactItDidNotKeep) {
+  Model m;
+  Material mat;
+  mat.gamma = 1.4e-3;
+  m.materials.push_back(mat);
+  m.law = contact::make_law({"jkr", "viscoelastic_e", "mindlin", "none", {}});
+  ClumpType t;
+  t.shape = make_clump_template({{{0, 0, 0}, kR}});
+  m.types.push_back(t);
+  m.stepping.dt = 0.2 * rayleigh_time(kR, mat);
+  World w(std::move(m));
+  const double gap = 0.5 * 0.4 * kR;  // half the default skin: in the list, not touching
+  w.add_clump(0, {0, 0, 0});
+  w.add_clump(0, {2 * kR + gap, 0, 0});
+  w.prepare();
+  w.step();
+  const NeighbourList& nb = w.state().nb;
+  ASSERT_EQ(nb.size(), 1u);
+  ASSERT_FALSE(nb.touching[0]);
+  w.state().pos[1].x = 2 * kR - 1e-8;  // onto sphere 0 (a move below the skin: no rebuild)
+  w.invalidate();
+  w.prepare();
+  EXPECT_EQ(nb.builds, 1);
+  EXPECT_FALSE(nb.touching[0]);  // restored: the prepare does not advance the contacts
+  w.state().pos[1].x = 2 * kR + gap;  // and back
+  w.step();
+  EXPECT_EQ(nb.builds, 1);
+  EXPECT_FALSE(nb.touching[0]);
+  EXPECT_EQ(nb.rev_slot[0], 0u);
+  EXPECT_EQ(w.state().sphere_force[0].x, 0.0);  // beyond the JKR bond's reach: no force
 }
 
 }  // namespace
