@@ -16,7 +16,8 @@ constexpr uint32_t kVersion = 7;  // 2: no per-entry torque on i (nb.ti); 3: wal
                                   // springs only where the law has a rolling model; 4: wall
                                   // slots only for the spheres that touch a wall (WallSlots);
                                   // 5: the torque on j (nb.tj) only with a rolling model
-                                  // (empty otherwise; rev_i is not stored, rebuilt on read);
+                                  // (empty otherwise; the reverse index's places are not
+                                  // stored, rebuilt on read);
                                   // 6: the clumps' force and torque only with body forces
                                   // (stores_clump_load; empty otherwise, read files of 1-5
                                   // keep theirs until World::prepare/set_ready sizes them);
