@@ -23,15 +23,22 @@ struct Grid {
   std::vector<Vec3> pos;
   std::vector<double> radius;
   std::vector<int> clump;
+  double rmax = 0;  // m, the largest radius
+
+  // p's distances (m) to the lower and upper faces of its cell along `axis` (0 where p lies
+  // beyond that face: a clamped coordinate), so to the boxes of the cells below and above
+  void face_gaps(int axis, double v, int c, double& below, double& above) const {
+    const double f = (v - lo[axis]) * inv[axis] - c;  // p's place in its cell, 0 .. 1
+    below = std::max(0.0, f) / inv[axis];
+    above = std::max(0.0, 1.0 - f) / inv[axis];
+  }
 
   int coord(int axis, double v) const {
     int c = static_cast<int>(std::floor((v - lo[axis]) * inv[axis]));
     return std::clamp(c, 0, n[axis] - 1);
   }
-  int cell_y(double y) const {
-    if (wrap_y) y -= width * std::floor(y / width);
-    return coord(1, y);
-  }
+  double wrapped_y(double y) const { return wrap_y ? y - width * std::floor(y / width) : y; }
+  int cell_y(double y) const { return coord(1, wrapped_y(y)); }
   size_t index(int cx, int cy, int cz) const {
     return (static_cast<size_t>(cz) * n[1] + cy) * n[0] + cx;
   }
@@ -90,6 +97,7 @@ Grid make_grid(const State& s, double cell, double width, size_t ncells_cap) {
     g.pos[k] = s.sphere_pos[i];
     g.radius[k] = s.sphere_radius[i];
     g.clump[k] = s.sphere_clump[i];
+    g.rmax = std::max(g.rmax, g.radius[k]);
   }
   return g;
 }
@@ -97,16 +105,33 @@ Grid make_grid(const State& s, double cell, double width, size_t ncells_cap) {
 // Calls f(j) for every sphere j > i of another clump within the cutoff of i (in no fixed order:
 // update_neighbours sorts each row). A cell's items ascend, so its candidates j > i are read
 // from its end down to the first j <= i: half of the pairs are not looked at twice.
+// A cell of the 3^3 stencil whose box lies wholly beyond i's reach (ri + the largest radius +
+// extra, from p's distances to its own cell's faces) is not looked at: its spheres would all
+// fail the cutoff test. The cells are sized for the largest spheres, so a small sphere's reach
+// covers about ten of the 27 (session 23). The reach has a margin of 1e-9 cell sizes for the
+// rounding of the binning (~1e-16 of the domain's size): the same candidates pass.
 template <class F>
 void for_candidates(const Grid& g, const State& s, double extra, double width, size_t i, F&& f) {
   const Vec3& p = s.sphere_pos[i];
   const double ri = s.sphere_radius[i];
   const int ci = s.sphere_clump[i];
-  const int cx = g.coord(0, p.x), cy = g.cell_y(p.y), cz = g.coord(2, p.z);
+  const double yw = g.wrapped_y(p.y);
+  const int cx = g.coord(0, p.x), cy = g.coord(1, yw), cz = g.coord(2, p.z);
   const int ylo = g.n[1] == 1 ? 0 : -1, yhi = g.n[1] == 1 ? 0 : 1;
+  double gap[3][3];  // per axis: the squared distance to the cells at -1, 0, +1 (m^2)
+  const double v[3] = {p.x, yw, p.z};
+  const int c[3] = {cx, cy, cz};
+  for (int a = 0; a < 3; ++a) {
+    double below, above;
+    g.face_gaps(a, v[a], c[a], below, above);
+    gap[a][0] = below * below, gap[a][1] = 0, gap[a][2] = above * above;
+  }
+  const double reach = ri + g.rmax + extra + 1e-9 / g.inv[0], reach2 = reach * reach;
   for (int dz = -1; dz <= 1; ++dz) {
     const int z = cz + dz;
     if (z < 0 || z >= g.n[2]) continue;
+    const double gz = gap[2][dz + 1];
+    if (gz >= reach2) continue;
     for (int dy = ylo; dy <= yhi; ++dy) {
       int y = cy + dy;
       if (g.wrap_y) {
@@ -114,9 +139,12 @@ void for_candidates(const Grid& g, const State& s, double extra, double width, s
       } else if (y < 0 || y >= g.n[1]) {
         continue;
       }
+      const double gzy = gz + gap[1][dy + 1];
+      if (gzy >= reach2) continue;
       for (int dx = -1; dx <= 1; ++dx) {
         const int x = cx + dx;
         if (x < 0 || x >= g.n[0]) continue;
+        if (gzy + gap[0][dx + 1] >= reach2) continue;
         const size_t c = g.index(x, y, z);
         for (uint32_t k = g.cell_start[c + 1]; k-- > g.cell_start[c];) {
           const uint32_t j = g.items[k];

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <random>
 #include <vector>
 
 #include "engine/contact/registry.h"
@@ -213,6 +214,71 @@ TEST(Neighbours, ClumpCrossingPeriodicBoundaryKeepsContactAndHistory) {
   EXPECT_EQ(lost, 0);
   EXPECT_LT(worst, 1e-6 * fmax);
   EXPECT_LT(worst_d, 1e-6 * dmax);
+}
+
+
+// The list holds exactly the pairs within their cutoff (R_i + R_j + interaction range + skin),
+// j > i of another clump, against all pairs tested one by one: a bed of spheres from 1 to 6
+// units of radius (so the grid's cells, sized for the largest, are large for most spheres and
+// the search skips the stencil's cells beyond a small sphere's reach) and of dimers (pairs in
+// one clump are left out), periodic in y over 3, 4 or 7 cells and not periodic, several seeds.
+// Fails if the search skips a cell that holds a partner (e.g. a reach without the largest
+// radius), takes one beyond the cutoff, or loses a pair across the periodic boundary.
+TEST(Neighbours, TheListHoldsExactlyThePairsWithinTheirCutoff) {
+  const double unit = 2e-6;
+  size_t pairs_seen = 0, small_far_cells = 0;
+  for (const double width_cells : {0.0, 3.0, 4.0, 7.0}) {
+    for (uint64_t seed = 1; seed <= 3; ++seed) {
+      Model m = pair_model(0.3 * unit);
+      m.types.clear();
+      for (const double r : {1.0, 1.5, 2.5, 6.0}) {
+        ClumpType t;
+        t.shape = make_clump_template({{{0, 0, 0}, r * unit}});
+        m.types.push_back(t);
+      }
+      ClumpType dimer;
+      dimer.shape = make_clump_template({{{-1.2 * unit, 0, 0}, 1.5 * unit}, {{1.2 * unit, 0, 0}, 1.5 * unit}});
+      m.types.push_back(dimer);
+      const double cell = 2 * 6 * unit;  // ~ the grid's cell (2 r_max + range + skin)
+      m.domain.periodic_y = width_cells > 0;
+      m.domain.width = width_cells > 0 ? width_cells * cell + 0.5 * unit : 0.0;
+      const double W = width_cells > 0 ? m.domain.width : 5 * cell;
+      World w(m);
+      std::mt19937_64 rng(seed);
+      std::uniform_real_distribution<double> u(0, 1);
+      for (int k = 0; k < 1500; ++k) {
+        const int type = k % 40 == 0 ? 3 : static_cast<int>(rng() % 5 == 4 ? 4 : rng() % 3);
+        w.add_clump(type, {6 * cell * u(rng), W * u(rng), 3 * cell * u(rng)},
+                    normalized(Quat{u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5}));
+      }
+      State& s = w.state();
+      ASSERT_TRUE(update_neighbours(w.model(), s, true));
+      const double extra = w.model().interaction_range + w.model().stepping.skin;
+      const double width = m.domain.periodic_y ? m.domain.width : 0.0;
+      const size_t n = s.n_spheres();
+      for (size_t i = 0; i < n; ++i) {
+        std::vector<uint32_t> expect;
+        for (size_t j = i + 1; j < n; ++j) {
+          if (s.sphere_clump[j] == s.sphere_clump[i]) continue;
+          Vec3 d = s.sphere_pos[i] - s.sphere_pos[j];
+          d.y = min_image(d.y, width);
+          const double cut = s.sphere_radius[i] + s.sphere_radius[j] + extra;
+          if (norm2(d) < cut * cut) {
+            expect.push_back(static_cast<uint32_t>(j));
+            // a partner beyond a small sphere's own cell width: where a skipped cell could lie
+            if (s.sphere_radius[i] < 2 * unit && norm(d) > 0.5 * cell) ++small_far_cells;
+          }
+        }
+        const std::vector<uint32_t> got(s.nb.j.begin() + s.nb.start[i], s.nb.j.begin() + s.nb.start[i + 1]);
+        ASSERT_EQ(got, expect) << "sphere " << i << ", width " << width_cells << " cells, seed " << seed;
+        pairs_seen += expect.size();
+      }
+    }
+  }
+  std::printf("neighbour list against all pairs: %zu pairs, %zu of a small sphere beyond half a cell\n", pairs_seen,
+              small_far_cells);
+  EXPECT_GT(pairs_seen, 30000u);
+  EXPECT_GT(small_far_cells, 1000u);
 }
 
 }  // namespace
