@@ -266,7 +266,7 @@ MemoryBreakdown memory_breakdown(const World& w) {
   b.wall_contacts = cap(s.walls.block) + cap(s.walls.key) + cap(s.walls.hist) + cap(s.walls.roll) +
                     cap(s.walls.free_blocks);
   b.pair_list = cap(s.nb.j) + cap(s.nb.slots.of) + cap(s.nb.slots.hist) + cap(s.nb.slots.f) + cap(s.nb.slots.tj) +
-                cap(s.nb.slots.free) + cap(s.nb.roll) + cap(s.nb.tj) + cap(s.nb.touching) + cap(s.nb.rev_k) +
+                cap(s.nb.slots.free) + cap(s.nb.roll) + cap(s.nb.touching) + cap(s.nb.rev_k) +
                 cap(s.nb.rev_of) + cap(s.nb.rev_slot);
   for (const auto& t : w.model().types)
     b.types += static_cast<double>(sizeof(t) + t.shape.centres.capacity() * sizeof(Vec3) +

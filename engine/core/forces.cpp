@@ -105,7 +105,7 @@ inline void near_entry(const Model& m, NeighbourList& nb, const State& s, const 
 }
 
 // A near entry's result into the row's sums (in entry order) and its slot.
-inline void apply_entry(NeighbourList& nb, const Entry& e, const EntryResult& r, bool store_tj, Vec3& Fi, Vec3& Ti,
+inline void apply_entry(NeighbourList& nb, const Entry& e, const EntryResult& r, Vec3& Fi, Vec3& Ti,
                         RowSlotChanges& changes) {
   PairSlots& ps = nb.slots;
   nb.touching[e.k] = r.act ? 1 : 0;
@@ -113,7 +113,6 @@ inline void apply_entry(NeighbourList& nb, const Entry& e, const EntryResult& r,
   if (r.act) {
     Fi += r.F;
     Ti += r.torque_i;
-    if (store_tj) nb.tj[e.k] = r.tj;
   }
   if (r.act || r.h.bonded) {  // keeps (or takes) a slot
     if (e.slot) {
@@ -133,7 +132,7 @@ inline void apply_entry(NeighbourList& nb, const Entry& e, const EntryResult& r,
 
 // Sphere-sphere contacts of row i of the neighbour list. The force and torque on sphere i are
 // summed here in row order (into sphere_force/torque[i]); the force on j (-f) and the torque on
-// j are left in the entry's slot for the gather (the torque also per entry where nb.tj is kept). Entries that do not
+// j are left in the entry's slot for the gather (the torque with the rolling torque, -M). Entries that do not
 // touch write nothing: their history is already clear (no slot: History{}), so a far entry
 // costs one distance test. An entry that begins to touch (or to hold a bond) has no slot yet:
 // its history and force go to `changes`, and apply_pending gives it one before the gather.
@@ -144,14 +143,13 @@ void pair_row(const Model& m, State& s, size_t i, double width, const Eval& eval
   const Vec3 pi = s.sphere_pos[i];
   const double range = m.interaction_range;
   const bool springs = !nb.roll.empty();  // the law has a rolling model (World::step sizes it)
-  const bool store_tj = !nb.tj.empty();   // a rolling model or Stepping::store_pair_torque
   Vec3 Fi, Ti;
   for (uint32_t k = nb.start[i]; k < nb.start[i + 1]; ++k) {
     Entry e;
     if (far_entry(s, i, k, pi, ri, range, width, springs, nb, changes, e)) continue;
     EntryResult r;
     near_entry(m, nb, s, e, springs, eval, r);
-    apply_entry(nb, e, r, store_tj, Fi, Ti, changes);
+    apply_entry(nb, e, r, Fi, Ti, changes);
   }
   s.sphere_force[i] = Fi;
   s.sphere_torque[i] = Ti;
@@ -165,7 +163,7 @@ struct NearEntries {
 };
 
 // Rows i0 .. i1 - 1 as pair_row, but the near entries' contacts four at a time in AVX2 lanes
-// (the fast JKR law, kernels_lanes.h; no rolling springs, no stored pair torques): first every
+// (the fast JKR law, kernels_lanes.h; no rolling springs): first every
 // row's distance tests, then the contacts (a lane the lanes do not take, by the scalar path),
 // then every row's sums and slots in entry order, so the same bits as pair_row row by row.
 template <class Eval>
@@ -256,7 +254,7 @@ __attribute__((target("avx2"))) void pair_rows_lanes(const Model& m, State& s, s
   size_t q = 0;
   for (size_t i = i0; i < i1; ++i) {
     Vec3 Fi, Ti;
-    for (const size_t end = near.row_end[i - i0]; q < end; ++q) apply_entry(nb, near.e[q], near.r[q], false, Fi, Ti, changes);
+    for (const size_t end = near.row_end[i - i0]; q < end; ++q) apply_entry(nb, near.e[q], near.r[q], Fi, Ti, changes);
     s.sphere_force[i] = Fi;
     s.sphere_torque[i] = Ti;
   }
@@ -351,8 +349,7 @@ WallOwnership wall_sphere(const Model& m, State& s, size_t i, uint8_t near, Vec3
 // The gather of spheres i0 .. i1 - 1 (a function of its own, not inlined: in contacts_team's
 // body its loop compiled ~10 instructions per sphere longer, callgrind, session 21).
 template <class Eval>
-__attribute__((noinline)) void gather_spheres(const Model& m, State& s, size_t i0, size_t i1, bool store_tj,
-                                              const Eval& eval, WallSlotSet& scratch,
+__attribute__((noinline)) void gather_spheres(const Model& m, State& s, size_t i0, size_t i1, const Eval& eval, WallSlotSet& scratch,
                                               std::vector<WallSlots::NewOwner>& take, std::vector<uint32_t>& release) {
   const NeighbourList& nb = s.nb;
   // the walls each sphere may touch (NeighbourList::near_walls): the blade for all once it has
@@ -367,7 +364,7 @@ __attribute__((noinline)) void gather_spheres(const Model& m, State& s, size_t i
       if (!nb.rev_slot[q]) continue;  // does not touch
       const uint32_t slot = nb.rev_slot[q] - 1;
       F -= nb.slots.f[slot];
-      T += store_tj ? nb.tj[nb.rev_k[q]] : nb.slots.tj[slot];
+      T += nb.slots.tj[slot];
     }
     const uint8_t near = static_cast<uint8_t>(all | (marked ? nb.near_walls[i] : 0));
     switch (wall_sphere(m, s, i, near, F, T, eval, scratch)) {
@@ -380,12 +377,12 @@ __attribute__((noinline)) void gather_spheres(const Model& m, State& s, size_t i
   }
 }
 
-// Whether the rows take pair_rows_lanes: the fast JKR law, no rolling springs, no stored pair
-// torques, AVX2, and Stepping::contact_lanes.
+// Whether the rows take pair_rows_lanes: the fast JKR law, no rolling springs, AVX2, and
+// Stepping::contact_lanes.
 template <class Eval>
 constexpr bool has_lanes = std::is_same_v<Eval, FastEval<contact::FastKind::JkrViscoMindlin>>;
 inline bool use_lanes(const Model& m, const NeighbourList& nb) {
-  return m.stepping.contact_lanes && nb.roll.empty() && nb.tj.empty() && cpu_has_avx2();
+  return m.stepping.contact_lanes && nb.roll.empty() && cpu_has_avx2();
 }
 
 // Every thread of the team calls this: rows, the pair slots handed out by one thread, gather,
@@ -450,10 +447,9 @@ void contacts_team(const Model& m, State& s, const Eval& eval, StepSplits* split
   WallSlotSet scratch;
   std::vector<WallSlots::NewOwner> take;
   std::vector<uint32_t> release;
-  const bool store_tj = !nb.tj.empty();  // as pair_row: per entry, or in the slot
   const double t0 = loop_clock();
   const auto [g0, g1] = sp.gather.range(t, team, n);
-  gather_spheres(m, s, g0, g1, store_tj, eval, scratch, take, release);
+  gather_spheres(m, s, g0, g1, eval, scratch, take, release);
   sp.gather.add_time(t, loop_clock() - t0);
   // a sphere reads only its own block, so the pool may change only once every sphere is done
   WallSlots& ws = s.walls;

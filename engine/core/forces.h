@@ -22,7 +22,7 @@ inline constexpr size_t kPairRowBlock = 32;
 // gather, and their times there (loop_split.h); they change no result bit.
 void compute_contacts(const Model& model, State& state, StepSplits* splits = nullptr);
 // Whether compute_contacts evaluates the sphere-sphere contacts four at a time in AVX2 lanes
-// (the JKR fast law, no rolling springs or stored pair torques, Stepping::contact_lanes, a CPU
+// (the JKR fast law, no rolling springs, Stepping::contact_lanes, a CPU
 // with AVX2); the results are the same bits either way.
 bool contacts_in_lanes(const Model& model, const State& state);
 // The total force (N, incl. gravity) and torque (N m, about the centre of mass) on a clump.

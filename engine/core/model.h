@@ -74,11 +74,6 @@ struct Stepping {
   // World::step runs systems with fewer spheres on one thread (a barrier then costs more than
   // the work); results are the same either way. 0 = always use the OpenMP threads.
   int parallel_min_spheres = 2048;
-  // Keep the torque on j of every list entry (NeighbourList::tj, 24 B per entry) even when the
-  // law has no rolling model; the gather then reads it there instead of in the touching pairs'
-  // slots (PairSlots::tj, session 22; before it, the gather recomputed it from the positions):
-  // the same bits either way (tests/core/test_forces.cpp), 70 B per sphere more.
-  bool store_pair_torque = false;
   // Evaluate the sphere-sphere contacts of the fast JKR law four at a time in AVX2 vector lanes
   // where the CPU has AVX2 (engine/contact/kernels_lanes.h): the same bits as one at a time
   // (tests/core/test_pair_lanes.cpp); false = one at a time always (for those tests).
@@ -125,9 +120,6 @@ struct Model {
   void finalize();
 };
 
-// Whether the neighbour list stores the torque on j per entry (NeighbourList::tj): a rolling
-// torque cannot be recomputed from the force alone; otherwise only when asked for.
-inline bool stores_pair_torque(const Model& m) { return m.law.rolling != nullptr || m.stepping.store_pair_torque; }
 // Whether the clumps keep their force and torque from one step's sums to the next step's first
 // half-kick (State::force, torque; 48 B per clump): with body forces, which depend on the
 // velocity at the time of the sums (the second half-kick then changes it), and with multi-sphere

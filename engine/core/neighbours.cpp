@@ -262,9 +262,6 @@ bool update_neighbours(const Model& model, State& s, bool force_rebuild) {
   nb.slots.compact();  // the slots of dropped entries (none touch) go; the rest in entry order
   nb.touching = std::move(touching);
   nb.roll = std::move(roll);
-  const size_t m = nb.j.size();
-  if (stores_pair_torque(model)) nb.tj.assign(m, {});
-  else std::vector<Vec3>().swap(nb.tj);  // freed, not only emptied (the rows leave it in the slots)
   build_reverse_index(nb, n);
   nb.ref_pos = s.sphere_pos;
   nb.near_walls.resize(n);

@@ -26,11 +26,6 @@ struct NeighbourList {
   PairSlots slots;
   std::vector<Vec3> roll;            // N m, rolling spring of each entry (the elastic rolling
                                      // torque on i); empty when the law has no rolling model
-  // the torque on j about its sphere centre (N m) per entry, for the gather onto j (i's side is
-  // summed in its row), valid where touching[k]; only where stores_pair_torque (model.h: a
-  // rolling model, or asked for). Otherwise (and also then) the rows leave it in the entry's
-  // pair slot (PairSlots::tj), where the gather reads it: the same bits either way
-  std::vector<Vec3> tj;
   std::vector<uint8_t> touching;     // 1 when the pair exerted a force this step (it then holds
                                      // a slot; so does a pair that holds a bond)
   // transposed index: entries k with j[k] == s are rev_k[rev_start[s] .. rev_start[s+1]), and

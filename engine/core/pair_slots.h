@@ -30,8 +30,9 @@ struct PairSlots {
   std::vector<Vec3> f;                  // per slot: N, this step's force on the row's sphere i,
                                         // valid where the entry touches (compute_contacts)
   std::vector<Vec3> tj;                 // per slot: N m, this step's torque on the partner j
-                                        // (where the list stores none per entry, nb.tj empty),
-                                        // valid where the entry touches: scratch of the force
+                                        // about its centre, cross(lj, -F) - M (M: the rolling
+                                        // torque on i, if any; session 23: the only place it is
+                                        // kept), valid where the entry touches: scratch of the force
                                         // stage (its rows write it, its gather reads it; not in
                                         // state files)
   std::vector<uint32_t> free;           // slots not in use; the last one freed is reused first

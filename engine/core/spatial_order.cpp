@@ -63,7 +63,6 @@ void permute_list(NeighbourList& nb, const std::vector<uint32_t>& smap) {
   out.slots = std::move(nb.slots);  // the pool stays; the entries' slots follow them
   out.slots.of.assign(m, 0u);
   out.touching.resize(m);
-  out.tj.assign(nb.tj.size() == m ? m : 0, {});
   const bool springs = nb.roll.size() == m && m > 0;
   out.roll.resize(springs ? m : 0);
   for (size_t q = 0; q < m; ++q) {

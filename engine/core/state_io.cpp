@@ -22,7 +22,11 @@ constexpr uint32_t kVersion = 7;  // 2: no per-entry torque on i (nb.ti); 3: wal
                                   // (stores_clump_load; empty otherwise, read files of 1-5
                                   // keep theirs until World::prepare/set_ready sizes them);
                                   // 7: histories and forces only for the touching or bonded
-                                  // list entries (PairSlots; older files converted on read)
+                                  // list entries (PairSlots; older files converted on read).
+                                  // Since session 23 the array of the torques on j per entry
+                                  // (versions 5-7, nb.tj, now kept only in the pair slots) is
+                                  // written empty and read past: the force stage recomputes
+                                  // the torques before it reads them (World::prepare)
 
 // A contact history and a wall slot as versions 1 and 2 stored them (56 and 64 bytes)
 struct HistoryV2 {
@@ -74,6 +78,7 @@ void each_array(Io&& io, auto& s, uint32_t version = kVersion) {
   io(s.sphere_clump); io(s.sphere_radius); io(s.sphere_pos); io(s.sphere_offset);
   io(s.sphere_force); io(s.sphere_torque);
   constexpr bool reading = !std::is_const_v<std::remove_reference_t<decltype(s)>>;
+  std::vector<Vec3> no_tj;  // the torques on j per entry of versions 1-7: written empty, read past
   if (version <= 3) {  // every sphere's slots (read only)
     std::vector<uint32_t> keys;
     std::vector<contact::History> hists;
@@ -102,7 +107,7 @@ void each_array(Io&& io, auto& s, uint32_t version = kVersion) {
   io(s.nb.start); io(s.nb.j);
   if (version >= 7) {
     io(s.nb.slots.of); io(s.nb.slots.hist); io(s.nb.slots.f); io(s.nb.slots.free);
-    io(s.nb.roll); io(s.nb.tj);
+    io(s.nb.roll); io(no_tj);
     if constexpr (reading) s.nb.slots.tj.assign(s.nb.slots.hist.size(), {});  // scratch, not stored
   } else {  // one history and force per entry (read only)
     std::vector<contact::History> hist;
@@ -126,7 +131,7 @@ void each_array(Io&& io, auto& s, uint32_t version = kVersion) {
       std::vector<Vec3> ti;
       io(ti);
     }
-    io(s.nb.tj);
+    io(no_tj);
     if constexpr (reading) {
       io(s.nb.touching);
       if (hist.size() != s.nb.j.size() || s.nb.touching.size() != hist.size() || f.size() != hist.size())

@@ -181,7 +181,6 @@ void size_rolling_springs(const Model& m, State& s) {
     else v.assign(n, {});
   };
   fit(s.nb.roll, entries);
-  fit(s.nb.tj, stores_pair_torque(m) ? s.nb.size() : 0);
   s.walls.rolling = m.law.rolling != nullptr;
   fit(s.walls.roll, walls);
 }

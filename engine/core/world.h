@@ -66,10 +66,8 @@ class World {
   std::atomic<bool> has_cmds_{false};
 };
 
-// Sizes the rolling springs (NeighbourList::roll, State::walls.roll) and the stored torques on j
-// (NeighbourList::tj) to the law: one per entry and wall slot when it has a rolling model (the
-// torques also with Stepping::store_pair_torque: stores_pair_torque), none otherwise. Cheap
-// when they fit already.
+// Sizes the rolling springs (NeighbourList::roll, State::walls.roll) to the law: one per entry
+// and wall slot when it has a rolling model, none otherwise. Cheap when they fit already.
 void size_rolling_springs(const Model& model, State& state);
 // Moves the blade by one step: x at its speed, the edge towards its target height.
 void move_geometry(const Model& model, State& state);

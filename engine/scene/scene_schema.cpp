@@ -102,7 +102,7 @@ const std::vector<KeySpec>& schema() {
       B("run.spatial_order", false,
         "relabel the clumps along a Morton curve when the bed is made (cache locality; changes only the forces' summation order, so the last bits). Off: with one clump type per clump the type lookups then scatter, and the paper-lite case ran 7 % slower (docs/performance.md)"),
       B("run.store_pair_torque", false,
-        "keep the torque on the partner of every neighbour-list entry, not only of the touching pairs, when the law has no rolling model: the same results bit for bit, about 70 B per sphere more (docs/performance.md)"),
+        "no effect since session 23: the torque on the partner of each touching pair is kept in the pair's slot alone, with or without a rolling model (it kept a second copy per neighbour-list entry, the same bits); still read so that scenes that set it, and the caches keyed by a scene's hash, stay valid"),
       N(B("run.balance_threads", true,
           "move the cuts between the threads' shares of each loop of the step so that their measured times even out (as LAMMPS' balance by time): speed only, the results are the same bit for bit (tests/core/test_loop_split.cpp); false: even counts of clumps and spheres per thread")),
       N(D("run.skin_over_rmin", 0.4, 0.05, 10,

@@ -99,7 +99,6 @@ Model build_model(const Scene& s, const Powder& powder) {
   m.planes.push_back({{L, 0, 0}, {-1, 0, 0}, 1});
   m.stepping.gravity = {0, 0, -9.81};
   m.stepping.max_speed = s.num("run.max_speed_over_U") * s.num("blade.speed");
-  m.stepping.store_pair_torque = s.flag("run.store_pair_torque");
   m.stepping.balance_threads = s.flag("run.balance_threads");
   double rmin = 1e300;
   for (const auto& t : m.types) rmin = std::min(rmin, t.shape.min_radius());

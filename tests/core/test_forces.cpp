@@ -118,7 +118,9 @@ std::pair<Vec3, Vec3> momenta(const World& w) {
 // Oblique, spinning impacts of two multi-sphere clumps with friction, damping, JKR and rolling
 // resistance: contact forces act at one contact point on both clumps and rolling torques are
 // equal and opposite, so linear and angular momentum are conserved (relative 1e-9); this checks
-// the lever arms of the force stage and reduce_to_clumps.
+// the lever arms of the force stage and reduce_to_clumps, and the torque on j that the rows
+// leave in the pair's slot for the gather (with the rolling models' -M: without it the angular
+// momentum drifts by 0.1-0.2 of its scale, checked).
 class ClumpImpact : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(ClumpImpact, ObliqueSpinningClumpImpactConservesLinearAndAngularMomentumWithin1e9) {
@@ -162,58 +164,6 @@ INSTANTIATE_TEST_SUITE_P(Rolling, ClumpImpact, ::testing::Values("none", "cdt", 
 }  // namespace
 
 namespace {
-
-// The torque on j: left in the touching pair's slot (the default without a rolling model) or
-// stored per entry (Stepping::store_pair_torque) give the same bits: frictional, cohesive, unequal
-// spheres in clumps of two, in a box, under gravity, so lever arms of both lengths, sliding and
-// rolling all enter the torques.
-std::unique_ptr<World> pair_torque_world(bool store) {
-  Model m;
-  Material mat;
-  mat.gamma = 0.5;
-  mat.friction = 0.5;
-  m.materials.push_back(mat);
-  m.law = contact::make_law({"jkr", "viscoelastic_e", "mindlin", "none", {}});
-  ClumpType t;
-  t.shape = make_clump_template({{{0, 0, 0}, kR}, {{1.2 * kR, 0, 0}, 0.6 * kR}});
-  m.types.push_back(t);
-  const double L = 12 * kR;
-  m.domain.periodic_y = true;
-  m.domain.width = L;
-  m.planes.push_back({{0, 0, 0}, {1, 0, 0}, 0});
-  m.planes.push_back({{L, 0, 0}, {-1, 0, 0}, 0});
-  m.planes.push_back({{0, 0, 0}, {0, 0, 1}, 0});
-  m.stepping.dt = 0.2 * rayleigh_time(0.6 * kR, mat);
-  m.stepping.store_pair_torque = store;
-  auto w = std::make_unique<World>(std::move(m));
-  std::mt19937_64 rng(7);
-  auto uni = [&]() { return static_cast<double>(rng() >> 11) * 0x1.0p-53 * 2 - 1; };
-  for (int k = 0; k < 24; ++k)
-    w->add_clump(0, {(1.5 + 3 * (k % 3)) * kR, (2 + 3 * ((k / 3) % 4)) * kR, (2 + 3 * (k / 12)) * kR},
-                 axis_angle(Vec3{uni(), uni(), 1}, 3 * uni()), Vec3{uni(), uni(), uni()} * 0.05,
-                 Vec3{uni(), uni(), uni()} * 1e4);
-  w->prepare();
-  return w;
-}
-
-TEST(Forces, TorqueOnPartnerInThePairSlotIsBitIdenticalToTheStoredOne) {
-  auto a = pair_torque_world(false), b = pair_torque_world(true);
-  size_t contact_steps = 0;
-  for (int k = 0; k < 30000; ++k) {
-    a->step();
-    b->step();
-    for (uint8_t t : a->state().nb.touching) contact_steps += t;
-  }
-  EXPECT_TRUE(a->state().nb.tj.empty());   // in the slots: nothing per entry
-  EXPECT_EQ(b->state().nb.tj.size(), b->state().nb.size());
-  EXPECT_GT(contact_steps, 100000u);       // a settled pile: contacts all along
-  EXPECT_EQ(hash_hex(state_hash(a->state())), hash_hex(state_hash(b->state())));
-  for (size_t i = 0; i < a->state().n_spheres(); ++i) {  // the torques themselves, bit for bit
-    ASSERT_EQ(a->state().sphere_torque[i].x, b->state().sphere_torque[i].x) << i;
-    ASSERT_EQ(a->state().sphere_torque[i].y, b->state().sphere_torque[i].y) << i;
-    ASSERT_EQ(a->state().sphere_torque[i].z, b->state().sphere_torque[i].z) << i;
-  }
-}
 
 // The gather's view of the touching pairs (NeighbourList::rev_slot, per place of the transposed
 // index): after every step, 1 + the slot of each touching entry and 0 for every other, through

@@ -101,7 +101,10 @@ std::string old_version(const State& s, uint32_t version) {
   std::vector<Vec3> nb_f(s.nb.size());  // versions before 7: one force per entry
   for (size_t k = 0; k < nb_f.size(); ++k)
     if (s.nb.touching[k]) nb_f[k] = s.nb.force(k);
-  put_vec(out, nb_f); put_vec(out, s.nb.tj);
+  // the torques on j per entry, where the law had a rolling model (read past since session 23:
+  // a value of its own here shows that nothing of it is used)
+  const std::vector<Vec3> nb_tj(s.nb.roll.size(), Vec3{1, 2, 3});
+  put_vec(out, nb_f); put_vec(out, nb_tj);
   put_vec(out, s.nb.touching); put_vec(out, s.nb.rev_start); put_vec(out, s.nb.rev_k); put_vec(out, s.nb.ref_pos);
   const uint64_t sum = fnv64(out.data(), out.size());
   put_bytes(out, &sum, sizeof sum);
