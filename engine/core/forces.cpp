@@ -104,9 +104,11 @@ inline void near_entry(const Model& m, NeighbourList& nb, const State& s, const 
   }
 }
 
-// A near entry's result into the row's sums (in entry order) and its slot.
-inline void apply_entry(NeighbourList& nb, const Entry& e, const EntryResult& r, Vec3& Fi, Vec3& Ti,
-                        RowSlotChanges& changes) {
+// A near entry's result into the row's sums (in entry order) and its slot. Always inlined: GCC
+// 12 left it out of line in pair_rows_lanes once its store_tj argument went (session 23: 1.7 %
+// of the demo in the call, the rows slower).
+__attribute__((always_inline)) inline void apply_entry(NeighbourList& nb, const Entry& e, const EntryResult& r,
+                                                       Vec3& Fi, Vec3& Ti, RowSlotChanges& changes) {
   PairSlots& ps = nb.slots;
   nb.touching[e.k] = r.act ? 1 : 0;
   nb.rev_slot[nb.rev_of[e.k]] = r.act ? e.slot : 0;  // a new contact's: once it has a slot
