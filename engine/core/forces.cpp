@@ -134,8 +134,8 @@ __attribute__((always_inline)) inline void apply_entry(NeighbourList& nb, const 
 
 // Sphere-sphere contacts of row i of the neighbour list. The force and torque on sphere i are
 // summed here in row order (into sphere_force/torque[i]); the force on j (-f) and the torque on
-// j are left in the entry's slot for the gather (the torque with the rolling torque, -M). Entries that do not
-// touch write nothing: their history is already clear (no slot: History{}), so a far entry
+// j (with the rolling torque's -M) are left in the entry's slot for the gather. Entries that do
+// not touch write nothing: their history is already clear (no slot: History{}), so a far entry
 // costs one distance test. An entry that begins to touch (or to hold a bond) has no slot yet:
 // its history and force go to `changes`, and apply_pending gives it one before the gather.
 template <class Eval>
@@ -351,8 +351,9 @@ WallOwnership wall_sphere(const Model& m, State& s, size_t i, uint8_t near, Vec3
 // The gather of spheres i0 .. i1 - 1 (a function of its own, not inlined: in contacts_team's
 // body its loop compiled ~10 instructions per sphere longer, callgrind, session 21).
 template <class Eval>
-__attribute__((noinline)) void gather_spheres(const Model& m, State& s, size_t i0, size_t i1, const Eval& eval, WallSlotSet& scratch,
-                                              std::vector<WallSlots::NewOwner>& take, std::vector<uint32_t>& release) {
+__attribute__((noinline)) void gather_spheres(const Model& m, State& s, size_t i0, size_t i1, const Eval& eval,
+                                              WallSlotSet& scratch, std::vector<WallSlots::NewOwner>& take,
+                                              std::vector<uint32_t>& release) {
   const NeighbourList& nb = s.nb;
   // the walls each sphere may touch (NeighbourList::near_walls): the blade for all once it has
   // moved a skin since the build, every wall for all when the list does not say

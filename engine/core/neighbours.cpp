@@ -120,10 +120,10 @@ void for_candidates(const Grid& g, const State& s, double extra, double width, s
   const int ylo = g.n[1] == 1 ? 0 : -1, yhi = g.n[1] == 1 ? 0 : 1;
   double gap[3][3];  // per axis: the squared distance to the cells at -1, 0, +1 (m^2)
   const double v[3] = {p.x, yw, p.z};
-  const int c[3] = {cx, cy, cz};
+  const int own[3] = {cx, cy, cz};  // p's cell
   for (int a = 0; a < 3; ++a) {
     double below, above;
-    g.face_gaps(a, v[a], c[a], below, above);
+    g.face_gaps(a, v[a], own[a], below, above);
     gap[a][0] = below * below, gap[a][1] = 0, gap[a][2] = above * above;
   }
   const double reach = ri + g.rmax + extra + 1e-9 / g.inv[0], reach2 = reach * reach;

@@ -24,7 +24,8 @@ constexpr uint32_t kVersion = 7;  // 2: no per-entry torque on i (nb.ti); 3: wal
                                   // 7: histories and forces only for the touching or bonded
                                   // list entries (PairSlots; older files converted on read).
                                   // Since session 23 the array of the torques on j per entry
-                                  // (versions 5-7, nb.tj, now kept only in the pair slots) is
+                                  // (nb.tj of versions 1-7; from 5 only with a rolling model;
+                                  // now kept only in the pair slots) is
                                   // written empty and read past: the force stage recomputes
                                   // the torques before it reads them (World::prepare)
 

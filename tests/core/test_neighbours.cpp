@@ -265,7 +265,7 @@ TEST(Neighbours, TheListHoldsExactlyThePairsWithinTheirCutoff) {
           const double cut = s.sphere_radius[i] + s.sphere_radius[j] + extra;
           if (norm2(d) < cut * cut) {
             expect.push_back(static_cast<uint32_t>(j));
-            // a partner beyond a small sphere's own cell width: where a skipped cell could lie
+            // a small sphere's partner beyond half a cell: where a skipped cell could lie
             if (s.sphere_radius[i] < 2 * unit && norm(d) > 0.5 * cell) ++small_far_cells;
           }
         }
