@@ -77,8 +77,8 @@ void add_bench(CLI::App& app) {
     if (a->order == "morton") sort_clumps_spatially(w.model(), w.state());
     const long long steps = a->steps > 0 ? a->steps : std::max<long long>(200, static_cast<long long>(4e7 / ns));
     w.run(a->warmup);
-    const int64_t builds0 = s.nb.builds;
-    size_t touching = 0, entries = 0, samples = 0;
+    const int64_t builds0 = s.nb.builds, close_builds0 = w.close_list().builds;
+    size_t touching = 0, entries = 0, close_entries = 0, samples = 0;
     const double cpu0 = cpu_seconds();
     const auto t0 = std::chrono::steady_clock::now();
     const long long sample_every = std::max<long long>(1, steps / 20);
@@ -87,6 +87,7 @@ void add_bench(CLI::App& app) {
       if (k % sample_every == 0) {  // outside the engine, cheap, a few times per run
         for (uint8_t t : s.nb.touching) touching += t;
         entries += s.nb.size();
+        if (w.close_list().valid) close_entries += w.close_list().k.size();
         ++samples;
       }
     }
@@ -114,6 +115,9 @@ void add_bench(CLI::App& app) {
     j["contacts_per_sphere"] = contacts;
     j["list_entries_per_sphere"] = static_cast<double>(entries) / static_cast<double>(samples) / ns;
     j["neighbour_builds"] = s.nb.builds - builds0;
+    j["close_entries_per_sphere"] = static_cast<double>(close_entries) / static_cast<double>(samples) / ns;
+    j["close_builds"] = w.close_list().builds - close_builds0;
+    j["close_skin_over_skin"] = w.close_list().skin / w.model().stepping.skin;  // the last build's (adapted)
     j["bytes_per_sphere"] = bench::bytes_per_sphere(w);
     {
       const bench::MemoryBreakdown mb = bench::memory_breakdown(w);
@@ -142,6 +146,8 @@ void add_bench(CLI::App& app) {
                 j["sphere_steps_per_cpu_second"].get<double>());
     std::printf("  %.2f contacts per sphere, %.2f list entries per sphere, %lld rebuilds\n", contacts,
                 j["list_entries_per_sphere"].get<double>(), static_cast<long long>(s.nb.builds - builds0));
+    std::printf("  %.2f close entries per sphere (the ones the rows test), %lld close-list builds\n",
+                j["close_entries_per_sphere"].get<double>(), static_cast<long long>(w.close_list().builds - close_builds0));
     std::printf("  %.0f bytes per sphere (state + lists + history), peak RSS %.0f bytes per sphere\n",
                 j["bytes_per_sphere"].get<double>(), j["peak_rss_bytes_per_sphere"].get<double>());
     std::printf("  sphere-sphere contacts %s\n", j["contact_lanes"].get<bool>() ? "four at a time in AVX2 lanes" : "one at a time");

@@ -267,7 +267,8 @@ MemoryBreakdown memory_breakdown(const World& w) {
                     cap(s.walls.free_blocks);
   b.pair_list = cap(s.nb.j) + cap(s.nb.slots.of) + cap(s.nb.slots.hist) + cap(s.nb.slots.f) + cap(s.nb.slots.tj) +
                 cap(s.nb.slots.free) + cap(s.nb.roll) + cap(s.nb.touching) + cap(s.nb.rev_k) +
-                cap(s.nb.rev_of) + cap(s.nb.rev_slot);
+                cap(s.nb.rev_of) + cap(s.nb.rev_slot) + cap(w.close_list().k);
+  b.spheres += cap(w.close_list().start) + cap(w.close_list().offset);
   for (const auto& t : w.model().types)
     b.types += static_cast<double>(sizeof(t) + t.shape.centres.capacity() * sizeof(Vec3) +
                                    t.shape.radii.capacity() * sizeof(double));

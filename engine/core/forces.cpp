@@ -7,6 +7,7 @@
 
 #include "engine/contact/evaluate.h"
 #include "engine/contact/kernels_lanes.h"
+#include "engine/core/close_list.h"
 #include "engine/core/integrate.h"
 #include "engine/core/loop_split.h"
 #include "engine/core/model.h"
@@ -38,6 +39,18 @@ struct FastEval {
 struct RowSlotChanges {
   std::vector<PairSlots::New> take;
   std::vector<uint32_t> release;
+};
+
+// The entries the rows test: those of the close list (close_list.h) where it is valid, or
+// every entry of each row. q runs over [begin(i), end(i)); at(q) is the list entry.
+struct RowEntries {
+  const uint32_t* start;  // per row (n + 1)
+  const uint32_t* k;      // the close list's entries; nullptr: q is the entry itself
+  RowEntries(const NeighbourList& nb, const CloseList* c)
+      : start(c && c->valid ? c->start.data() : nb.start.data()), k(c && c->valid ? c->k.data() : nullptr) {}
+  uint32_t begin(size_t i) const { return start[i]; }
+  uint32_t end(size_t i) const { return start[i + 1]; }
+  uint32_t at(uint32_t q) const { return k ? k[q] : q; }
 };
 
 // A list entry: sphere i of the row, its partner j, the minimum-image d = pos_i - pos_j (m),
@@ -139,16 +152,17 @@ __attribute__((always_inline)) inline void apply_entry(NeighbourList& nb, const 
 // costs one distance test. An entry that begins to touch (or to hold a bond) has no slot yet:
 // its history and force go to `changes`, and apply_pending gives it one before the gather.
 template <class Eval>
-void pair_row(const Model& m, State& s, size_t i, double width, const Eval& eval, RowSlotChanges& changes) {
+void pair_row(const Model& m, State& s, size_t i, double width, const RowEntries& rows, const Eval& eval,
+              RowSlotChanges& changes) {
   NeighbourList& nb = s.nb;
   const double ri = s.sphere_radius[i];
   const Vec3 pi = s.sphere_pos[i];
   const double range = m.interaction_range;
   const bool springs = !nb.roll.empty();  // the law has a rolling model (World::step sizes it)
   Vec3 Fi, Ti;
-  for (uint32_t k = nb.start[i]; k < nb.start[i + 1]; ++k) {
+  for (uint32_t q = rows.begin(i); q < rows.end(i); ++q) {
     Entry e;
-    if (far_entry(s, i, k, pi, ri, range, width, springs, nb, changes, e)) continue;
+    if (far_entry(s, i, rows.at(q), pi, ri, range, width, springs, nb, changes, e)) continue;
     EntryResult r;
     near_entry(m, nb, s, e, springs, eval, r);
     apply_entry(nb, e, r, Fi, Ti, changes);
@@ -170,7 +184,8 @@ struct NearEntries {
 // then every row's sums and slots in entry order, so the same bits as pair_row row by row.
 template <class Eval>
 __attribute__((target("avx2"))) void pair_rows_lanes(const Model& m, State& s, size_t i0, size_t i1, double width,
-                                                     const Eval& eval, RowSlotChanges& changes, NearEntries& near) {
+                                                     const RowEntries& rows, const Eval& eval, RowSlotChanges& changes,
+                                                     NearEntries& near) {
   using namespace contact::lanes;
   NeighbourList& nb = s.nb;
   const double range = m.interaction_range;
@@ -179,9 +194,9 @@ __attribute__((target("avx2"))) void pair_rows_lanes(const Model& m, State& s, s
   for (size_t i = i0; i < i1; ++i) {
     const double ri = s.sphere_radius[i];
     const Vec3 pi = s.sphere_pos[i];
-    for (uint32_t k = nb.start[i]; k < nb.start[i + 1]; ++k) {
+    for (uint32_t q = rows.begin(i); q < rows.end(i); ++q) {
       Entry e;
-      if (!far_entry(s, i, k, pi, ri, range, width, false, nb, changes, e)) {
+      if (!far_entry(s, i, rows.at(q), pi, ri, range, width, false, nb, changes, e)) {
         near.e.push_back(e);
         // what the lanes will read of j's clump: on the way in while the other rows are tested
         const size_t cj = static_cast<size_t>(s.sphere_clump[e.j]);
@@ -401,13 +416,14 @@ inline bool use_lanes(const Model& m, const NeighbourList& nb) {
 // they do not change a bit (each row sums in its own order; the slots are handed out in entry
 // order).
 template <class Eval>
-void contacts_team(const Model& m, State& s, const Eval& eval, StepSplits* splits) {
+void contacts_team(const Model& m, State& s, const Eval& eval, StepSplits* splits, const CloseList* close) {
   const size_t n = s.n_spheres();
   const double width = m.domain.periodic_y ? m.domain.width : 0.0;
   NeighbourList& nb = s.nb;
   const int t = omp_get_thread_num(), team = omp_get_num_threads();
   StepSplits unprepared;  // no splits given: its ranges are the even ones, its times dropped
   StepSplits& sp = splits ? *splits : unprepared;
+  const RowEntries rows(nb, close);
   {
     RowSlotChanges changes;
     const double t0 = loop_clock();
@@ -418,11 +434,12 @@ void contacts_team(const Model& m, State& s, const Eval& eval, StepSplits* split
       if ((lanes = use_lanes(m, nb))) {
         NearEntries near;
         for (size_t b = b0; b < b1; ++b)
-          pair_rows_lanes(m, s, b * kPairRowBlock, std::min(n, (b + 1) * kPairRowBlock), width, eval, changes, near);
+          pair_rows_lanes(m, s, b * kPairRowBlock, std::min(n, (b + 1) * kPairRowBlock), width, rows, eval, changes,
+                          near);
       }
     }
     if (!lanes) {
-      for (size_t i = b0 * kPairRowBlock; i < std::min(n, b1 * kPairRowBlock); ++i) pair_row(m, s, i, width, eval, changes);
+      for (size_t i = b0 * kPairRowBlock; i < std::min(n, b1 * kPairRowBlock); ++i) pair_row(m, s, i, width, rows, eval, changes);
     }
     sp.rows.add_time(t, loop_clock() - t0);
     if (!changes.take.empty() || !changes.release.empty()) {
@@ -473,16 +490,16 @@ void contacts_team(const Model& m, State& s, const Eval& eval, StepSplits* split
 
 }  // namespace
 
-static void compute_contacts_team(const Model& m, State& s, StepSplits* splits) {
+static void compute_contacts_team(const Model& m, State& s, StepSplits* splits, const CloseList* close) {
   switch (contact::fast_kind(m.law)) {
     case contact::FastKind::JkrViscoMindlin:
-      contacts_team(m, s, FastEval<contact::FastKind::JkrViscoMindlin>{}, splits);
+      contacts_team(m, s, FastEval<contact::FastKind::JkrViscoMindlin>{}, splits, close);
       break;
     case contact::FastKind::HertzViscoMindlin:
-      contacts_team(m, s, FastEval<contact::FastKind::HertzViscoMindlin>{}, splits);
+      contacts_team(m, s, FastEval<contact::FastKind::HertzViscoMindlin>{}, splits, close);
       break;
     default:
-      contacts_team(m, s, GenericEval{m.law}, splits);
+      contacts_team(m, s, GenericEval{m.law}, splits, close);
   }
 }
 
@@ -490,12 +507,12 @@ bool contacts_in_lanes(const Model& m, const State& s) {
   return contact::fast_kind(m.law) == contact::FastKind::JkrViscoMindlin && use_lanes(m, s.nb);
 }
 
-void compute_contacts(const Model& m, State& s, StepSplits* splits) {
+void compute_contacts(const Model& m, State& s, StepSplits* splits, const CloseList* close) {
   if (omp_get_level() > 0) {
-    compute_contacts_team(m, s, splits);
+    compute_contacts_team(m, s, splits, close);
   } else {
 #pragma omp parallel
-    compute_contacts_team(m, s, splits);
+    compute_contacts_team(m, s, splits, close);
   }
 }
 

@@ -11,6 +11,7 @@ namespace spreadlab {
 struct Model;
 struct State;
 struct StepSplits;
+struct CloseList;
 
 // Pair rows per block of the rows' loop (and per call of its AVX2 lanes path): a block's near
 // entries stay in L1; the rows' split (StepSplits::rows) counts blocks of this many rows.
@@ -20,7 +21,9 @@ inline constexpr size_t kPairRowBlock = 32;
 // parallel region, the team shares the work (every thread must call it); outside, it opens one.
 // splits (World's, may be null: even splits): the threads' shares of the pair rows and the
 // gather, and their times there (loop_split.h); they change no result bit.
-void compute_contacts(const Model& model, State& state, StepSplits* splits = nullptr);
+// close (World's, may be null): where valid, the entries the rows test (close_list.h; built for
+// this state); otherwise every entry of each row. It changes no result bit either.
+void compute_contacts(const Model& model, State& state, StepSplits* splits = nullptr, const CloseList* close = nullptr);
 // Whether compute_contacts evaluates the sphere-sphere contacts four at a time in AVX2 lanes
 // (the JKR fast law, no rolling springs, Stepping::contact_lanes, a CPU
 // with AVX2); the results are the same bits either way.

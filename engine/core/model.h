@@ -81,6 +81,9 @@ struct Stepping {
   // Move the cuts between the threads' ranges of the step's loops so that their measured times
   // even out (engine/core/loop_split.h): the same bits either way; false = even counts.
   bool balance_threads = true;
+  // Let the pair rows test only the close list's entries (engine/core/close_list.h): the same
+  // bits either way (tests/core/test_close_list.cpp); false = every entry of each row.
+  bool close_list = true;
 };
 
 struct Model {

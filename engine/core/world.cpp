@@ -52,6 +52,7 @@ int World::add_clump(int type, const Vec3& pos, const Quat& q, const Vec3& vel, 
 }
 
 void World::prepare() {
+  close_.valid = false;
   update_spheres(model_, state_);
   // a list kept from another World (another model: its walls, reach, skin) does not say which
   // walls are near: every sphere looks at every wall until the next build
@@ -85,6 +86,7 @@ void World::prepare() {
 }
 
 void World::set_ready() {
+  close_.valid = false;
   state_.nb.near_walls.clear();  // as in prepare: perhaps another model's
   refresh_clump_contact(model_, state_);
   size_clump_loads(model_, state_);
@@ -92,8 +94,9 @@ void World::set_ready() {
 }
 
 // One parallel region per phase (not one per stage): the first half-kick, drift and sphere
-// positions with the two largest moves since the last build (one loop over clumps); then, when
-// those sum to the skin (list_may_miss_pairs), the neighbour rebuild; then the contacts, the sums onto
+// positions with the two largest moves since the last build and since the close list's (one
+// loop over clumps); then, when those sum to the skin (list_may_miss_pairs), the neighbour
+// rebuild; then the close list's build where it is due (close_list.h), the contacts, the sums onto
 // clumps, the second half-kick and the blow-up check (one region: pair rows, gather, one loop
 // over clumps). Each loop gives each thread a contiguous range, cut by the threads' measured
 // times (StepSplits, loop_split.h): the cuts, like fusing the loops, change no result.
@@ -115,7 +118,9 @@ void World::step() {
   const size_t quads = (nc + 3) / 4, pairs = (nc + 1) / 2, blocks = (ns + kPairRowBlock - 1) / kPairRowBlock;
   splits_.first_half.prepare(quads, team, balance);
   LargestTwo moved;  // the two largest squared moves since the last build (m^2)
-#pragma omp parallel if (par) reduction(largest_two : moved)
+  LargestTwo moved_close;  // the same since the close list's build
+  const bool check_close = check_moves && m.stepping.close_list && close_list_fits(close_, nb, ns);
+#pragma omp parallel if (par) reduction(largest_two : moved, moved_close)
   {
     const int t = omp_get_thread_num();
     const double t0 = loop_clock();
@@ -131,11 +136,19 @@ void World::step() {
           Vec3 d = s.sphere_pos[i] - nb.ref_pos[i];
           d.y = min_image(d.y, width);
           moved.add(norm2(d));
+          if (check_close) moved_close.add(close_move2(d, close_.offset[i]));
         }
     }
     splits_.first_half.add_time(t, loop_clock() - t0);
   }
   if (!check_moves || list_may_miss_pairs(moved, m.stepping.skin)) update_neighbours(m, s, true);
+  if (!check_close || !close_list_fits(close_, nb, ns)) {
+    close_.valid = false;  // another list (rebuilt, resized) or none yet
+  } else if (close_list_moved_out(close_, m.stepping.skin, moved_close)) {
+    close_.valid = false;
+    close_.moved_out = true;
+  }
+  const bool build_close = m.stepping.close_list && !close_.valid && close_list_wanted(close_, nb);
   size_rolling_springs(m, s);
   long bad = -1;
   const double vmax2 = m.stepping.max_speed * m.stepping.max_speed;
@@ -144,7 +157,8 @@ void World::step() {
   splits_.second_half.prepare(pairs, team, balance);
 #pragma omp parallel if (par) reduction(max : bad)
   {
-    compute_contacts(m, s, &splits_);  // the team shares it
+    if (build_close) build_close_list(m, s, close_);  // the team shares both
+    compute_contacts(m, s, &splits_, &close_);
     const int t = omp_get_thread_num();
     const double t0 = loop_clock();
     const auto [p0, p1] = splits_.second_half.range(t, omp_get_num_threads(), pairs);

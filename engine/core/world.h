@@ -7,6 +7,7 @@
 #include <mutex>
 #include <vector>
 
+#include "engine/core/close_list.h"
 #include "engine/core/loop_split.h"
 #include "engine/core/model.h"
 #include "engine/core/state.h"
@@ -35,7 +36,10 @@ class World {
   // (after adding clumps or loading a state). step() does it on its own when needed.
   void prepare();
   // Marks derived data stale (after editing State directly, e.g. removing clumps).
-  void invalidate() { ready_ = false; }
+  void invalidate() {
+    ready_ = false;
+    close_.valid = false;
+  }
   // Declares that State (loaded from a checkpoint or cache) already holds the forces and
   // contact history of its positions. Re-evaluating them instead would advance the tangential
   // springs a second time and break bit-identical resumes.
@@ -45,6 +49,8 @@ class World {
   bool ready() const { return ready_; }
   // The threads' shares of the step's loops (speed only; loop_split.h). Tests force cuts here.
   StepSplits& splits() { return splits_; }
+  // The close list the pair rows test (close_list.h; speed only). Tests and the bench read it.
+  const CloseList& close_list() const { return close_; }
 
   // Thread-safe blade commands, applied at the start of the next step.
   void post_blade_gap(double z_edge);   // m, the edge moves there at the blade's lift speed
@@ -57,6 +63,7 @@ class World {
   State state_;
   bool ready_ = false;
   StepSplits splits_;
+  CloseList close_;
   struct Command {
     enum Kind { Gap, Speed } kind;
     double value;

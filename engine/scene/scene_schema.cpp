@@ -105,6 +105,8 @@ const std::vector<KeySpec>& schema() {
         "no effect since session 23: the torque on the partner of each touching pair is kept in the pair's slot alone, with or without a rolling model (it kept a second copy per neighbour-list entry, the same bits); still read so that scenes that set it, and the caches keyed by a scene's hash, stay valid"),
       N(B("run.balance_threads", true,
           "move the cuts between the threads' shares of each loop of the step so that their measured times even out (as LAMMPS' balance by time): speed only, the results are the same bit for bit (tests/core/test_loop_split.cpp); false: even counts of clumps and spheres per thread")),
+      N(B("run.close_list", true,
+          "let the pair rows test each step only the list's entries within reach plus a close skin (a second Verlet level, rebuilt from the list, its skin adapted as it runs): speed only, the results are the same bit for bit (tests/core/test_close_list.cpp); given up by itself while it would hold most of the list (docs/performance.md, session 24)")),
       N(D("run.skin_over_rmin", 0.4, 0.05, 10,
           "Verlet skin over the smallest sphere radius: the neighbour list holds the pairs within their contact range plus the skin and is rebuilt when the two largest moves since its build sum to it. Speed only: the results are the same bit for bit (tests/core/test_neighbours.cpp); larger, fewer rebuilds and longer lists; 0.4 to 1.2 were within 2 % of each other on the fast gap tier (docs/performance.md)")),
       D("run.max_speed_over_U", 100, 2, 1e6, "a clump faster than this x U is a blow-up"),

@@ -27,6 +27,9 @@ struct PackingSpec {
   double skin = 0;  // m, Verlet skin (0: the engine's default, 0.4 x the smallest radius)
   bool contact_lanes = true;  // Stepping::contact_lanes
   bool balance_threads = true;  // Stepping::balance_threads
+  bool close_list = true;  // Stepping::close_list
+  bool gravity = true;     // false: none (the clumps keep their velocities until they touch)
+  double z0 = 12e-6;       // m, the lowest layer's height (its larger spheres touch the floor)
 };
 
 // The packing the threaded-step tests compare across thread counts: spheres and two-sphere
@@ -68,6 +71,8 @@ inline std::unique_ptr<World> small_packing(const PackingSpec& spec) {
   m.stepping.skin = spec.skin;
   m.stepping.contact_lanes = spec.contact_lanes;
   m.stepping.balance_threads = spec.balance_threads;
+  m.stepping.close_list = spec.close_list;
+  if (!spec.gravity) m.stepping.gravity = {0, 0, 0};
   auto world = std::make_unique<World>(std::move(m));
   World& w = *world;
   std::mt19937_64 rng(spec.seed);
@@ -77,7 +82,7 @@ inline std::unique_ptr<World> small_packing(const PackingSpec& spec) {
     for (int iy = 0; iy < 8; ++iy)
       for (int iz = 0; iz < spec.layers; ++iz) {
         // one draw per line: the order of the draws is fixed (not left to argument evaluation)
-        const Vec3 p{(ix + 0.5) * a0 + 2e-6 * uni(), (iy + 0.5) * a0 + 2e-6 * uni(), 12e-6 + iz * a0};
+        const Vec3 p{(ix + 0.5) * a0 + 2e-6 * uni(), (iy + 0.5) * a0 + 2e-6 * uni(), spec.z0 + iz * a0};
         const Quat q = normalized(Quat{uni(), uni(), uni(), uni()});
         const Vec3 v{uni(), uni(), -0.5 + 0.5 * uni()};
         const Vec3 w_spin{1e4 * uni(), 1e4 * uni(), 0};

@@ -119,9 +119,16 @@ TEST(SceneSchema, NeutralKeysAreLeftOutOfTheHashes) {
   b.set("run.balance_threads=false");
   EXPECT_FALSE(b.flag("run.balance_threads"));
   EXPECT_EQ(b.hash_of({""}), Scene{}.hash_of({""}));
+  // run.close_list: the rows' close list (tests/core/test_close_list.cpp)
+  ASSERT_NE(find_key("run.close_list"), nullptr);
+  EXPECT_TRUE(find_key("run.close_list")->neutral);
+  Scene c;
+  c.set("run.close_list=false");
+  EXPECT_FALSE(c.flag("run.close_list"));
+  EXPECT_EQ(c.hash_of({""}), Scene{}.hash_of({""}));
   size_t neutral = 0;
   for (const auto& k : schema()) neutral += k.neutral;
-  EXPECT_EQ(neutral, 2u);  // only what a test shows to be neutral (add it here with its test)
+  EXPECT_EQ(neutral, 3u);  // only what a test shows to be neutral (add it here with its test)
 }
 
 TEST(SceneSchema, SurfaceEnergyFollowsPaperEq4) {
