@@ -90,7 +90,12 @@ void build_close_list(const Model& m, const State& s, CloseList& c) {
     // one lasted long: the next may leave more out)
     c.valid = static_cast<double>(c.k.size()) <= kCloseUseRatio * static_cast<double>(nb.size()) ||
               c.last_life > kCloseLongLife;
-    if (!c.valid) c.off_for_list_build = nb.builds;
+    if (c.valid) {
+      c.give_ups = 0;
+    } else {
+      c.give_ups = std::min(c.give_ups + 1, 6);
+      c.off_until_list_build = nb.builds + (int64_t{1} << (c.give_ups - 1));
+    }
   }  // (implicit barrier)
 }
 

@@ -36,7 +36,8 @@ struct State;
 inline constexpr int64_t kCloseShortLife = 8, kCloseLongLife = 24;  // steps (session 24, spheres-5k)
 inline constexpr double kCloseFractionMin = 1.0 / 1024, kCloseFractionMax = 0.5;
 // A close list that holds more than this share of the list's entries, while its last one did
-// not last long (its skin is not shrinking), is not used until the next build of the list
+// not last long (its skin is not shrinking), is not used until the next build of the list, and
+// given up again at once, not for the next 2, 4 ... 32 lists
 // (session 24: the spreading case's, ~0.4-0.5 of the list with the blade's spheres expiring it
 // every ~16-19 steps, did not make the step faster; the settled bench beds' 0.19-0.27 made it
 // 15-25 % faster).
@@ -57,15 +58,17 @@ struct CloseList {
   int64_t built_step = 0;        // State::step at the build
   int64_t builds = 0;            // number of builds so far
   int64_t last_life = INT64_MAX; // steps the last one that moved out lasted (none yet: long)
-  int64_t off_for_list_build = -1;  // NeighbourList::builds of a list it is not used with
+  int64_t off_until_list_build = 0;  // NeighbourList::builds from which on it is tried again
+  int give_ups = 0;              // builds given up in a row (each doubles the wait, up to 32 lists)
   bool valid = false;            // built for the current list, and used
   bool moved_out = false;        // set when its spheres moved out of it (not when the list was rebuilt)
 };
 
 // Whether `c` is valid for this neighbour list and sphere count.
 bool close_list_fits(const CloseList& c, const NeighbourList& nb, size_t n_spheres);
-// Whether World::step builds a close list for this neighbour list (not one it gave up on).
-inline bool close_list_wanted(const CloseList& c, const NeighbourList& nb) { return c.off_for_list_build != nb.builds; }
+// Whether World::step builds a close list for this neighbour list: not while it waits after
+// giving one up (1, 2, 4 ... 32 list builds after 1, 2, 3 ... give-ups in a row).
+inline bool close_list_wanted(const CloseList& c, const NeighbourList& nb) { return nb.builds >= c.off_until_list_build; }
 // Whether its spheres may have moved out of it: the two largest squared moves since its build
 // (`moved`, m^2, close_move2) sum to its skin, less 1e-3 of it and twice the offsets' rounding.
 bool close_list_moved_out(const CloseList& c, double list_skin, const LargestTwo& moved);

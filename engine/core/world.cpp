@@ -52,7 +52,7 @@ int World::add_clump(int type, const Vec3& pos, const Quat& q, const Vec3& vel, 
 }
 
 void World::prepare() {
-  close_.valid = false;
+  close_ = CloseList{};  // (a loaded list may count its builds from anywhere)
   update_spheres(model_, state_);
   // a list kept from another World (another model: its walls, reach, skin) does not say which
   // walls are near: every sphere looks at every wall until the next build
@@ -86,7 +86,7 @@ void World::prepare() {
 }
 
 void World::set_ready() {
-  close_.valid = false;
+  close_ = CloseList{};
   state_.nb.near_walls.clear();  // as in prepare: perhaps another model's
   refresh_clump_contact(model_, state_);
   size_clump_loads(model_, state_);

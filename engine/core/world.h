@@ -38,7 +38,7 @@ class World {
   // Marks derived data stale (after editing State directly, e.g. removing clumps).
   void invalidate() {
     ready_ = false;
-    close_.valid = false;
+    close_ = CloseList{};
   }
   // Declares that State (loaded from a checkpoint or cache) already holds the forces and
   // contact history of its positions. Re-evaluating them instead would advance the tangential

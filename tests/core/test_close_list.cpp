@@ -147,3 +147,20 @@ TEST(CloseList, ItsSkinFollowsHowLongItLasts) {
   }
   EXPECT_LT(fraction[0], fraction[1]);
 }
+
+// Where it gives itself up again and again (the fast packing: the spheres expire a close list
+// within a few steps at a skin that keeps most of the list), it waits 1, 2, 4 ... 32 list builds
+// before it tries again: fewer close builds than list builds.
+TEST(CloseList, GivenUpItWaitsLongerEachTime) {
+  const auto w = packing(spec_of(true, cpu_has_avx2(), false), 1.0);
+  int max_give_ups = 0;
+  for (int step = 0; step < 3000; ++step) {
+    w->step();
+    max_give_ups = std::max(max_give_ups, w->close_list().give_ups);
+  }
+  const int64_t list_builds = w->state().nb.builds, close_builds = w->close_list().builds;
+  std::printf("list builds %lld, close builds %lld, give-ups in a row up to %d\n", static_cast<long long>(list_builds),
+              static_cast<long long>(close_builds), max_give_ups);
+  EXPECT_GE(max_give_ups, 3);
+  EXPECT_LT(close_builds, list_builds);
+}
