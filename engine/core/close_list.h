@@ -19,7 +19,7 @@
 // Speed only, and adapted as it runs: a close list that lasted fewer than kCloseShortLife steps
 // before its spheres moved out of it doubles the next one's skin, one that lasted more than
 // kCloseLongLife halves it, within [skin / 1024, skin / 2]; and one that still holds most of the
-// list's entries is given up until the list's next build (kCloseUseRatio).
+// list's entries is given up (kCloseUseRatio), for longer each time it is given up again.
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -36,8 +36,8 @@ struct State;
 inline constexpr int64_t kCloseShortLife = 8, kCloseLongLife = 24;  // steps (session 24, spheres-5k)
 inline constexpr double kCloseFractionMin = 1.0 / 1024, kCloseFractionMax = 0.5;
 // A close list that holds more than this share of the list's entries, while its last one did
-// not last long (its skin is not shrinking), is not used until the next build of the list, and
-// given up again at once, not for the next 2, 4 ... 32 lists
+// not last long (its skin is not shrinking), is given up: after the g-th give-up in a row it is
+// tried again 2^(g-1) builds of the list later (1, 2, 4 ... 32)
 // (session 24: the spreading case's, ~0.4-0.5 of the list with the blade's spheres expiring it
 // every ~16-19 steps, did not make the step faster; the settled bench beds' 0.19-0.27 made it
 // 15-25 % faster).
@@ -47,11 +47,13 @@ struct CloseList {
   struct Offset {
     float x, y, z;  // m
   };
+  // written by build_close_list (in the force stage's region), read by the pair rows
   std::vector<uint32_t> start;   // size n_spheres + 1: row i's close entries are k[start[i] .. start[i+1])
   std::vector<uint32_t> k;       // entries of the neighbour list (ascending within a row)
   std::vector<Offset> offset;    // per sphere: its position at the build less NeighbourList::ref_pos
                                  // (y by its minimum image), rounded to float: World::step measures
                                  // the moves since the build from it and ref_pos
+  // written by build_close_list, and World::step (valid, moved_out)
   double fraction = 1.0 / 8;     // the close skin over the list's skin, for the next build (adapted)
   double skin = 0;               // m, the close skin of the build
   int64_t list_build = -1;       // NeighbourList::builds at the build
