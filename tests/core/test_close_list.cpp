@@ -1,9 +1,10 @@
 // The close list (engine/core/close_list.h): the pair rows test only its entries, and that
 // changes no bit. Checked on settling packings of spheres and dimers (the lanes' law, the scalar
-// path, the generic law with rolling), calm ones (their velocities scaled down to ~1 mm/s: the
+// path, the generic law with rolling), calm ones (their velocities scaled down to ~0.5 mm/s: the
 // close list is used) and fast ones (~1 m/s: it is given up): the state hashes with and without
 // it are equal; at every step every entry it leaves out is beyond its reach and holds no pair
-// slot (what makes leaving it out exact); and its skin adapts to how long it lasts.
+// slot (what makes leaving it out exact); its skin adapts to how long it lasts (drifting
+// packings without gravity); and given up again and again, it waits longer each time.
 #include <gtest/gtest.h>
 
 #include <cmath>
