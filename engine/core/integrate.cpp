@@ -340,6 +340,45 @@ void spheres_clump(const Model& m, State& s, size_t c) {
   }
 }
 
+// spheres_clump of clumps c .. c + 3, sphere k of each clump in lane k of an AVX2 vector (a
+// clump with fewer spheres repeats its last one in its lane, not stored): rotate_parts'
+// operations in each lane, so the bits of spheres_clump (a lone sphere at its origin gets +0, as
+// there: rotate_parts of +0 is +0 for every q). Compiled for AVX2 alone, called only where the
+// CPU has it.
+__attribute__((target("avx2"), flatten)) static void spheres_clump_quad_avx2(const Model& m, State& s, size_t c) {
+  const Vec3* centre[4];
+  int first[4], count[4], most = 0;
+  Lanes4 qw, qx, qy, qz;
+  for (size_t l = 0; l < 4; ++l) {
+    const ClumpType& type = m.types[static_cast<size_t>(s.clump_type[c + l])];
+    centre[l] = type.shape.centres.data();
+    first[l] = s.clump_first_sphere[c + l];
+    count[l] = static_cast<int>(type.shape.centres.size());
+    most = std::max(most, count[l]);
+    const Quat& q = s.quat[c + l];
+    qw[l] = q.w, qx[l] = q.x, qy[l] = q.y, qz[l] = q.z;
+  }
+  for (int k = 0; k < most; ++k) {
+    Lanes4 vx, vy, vz;
+    for (size_t l = 0; l < 4; ++l) {
+      const Vec3& a = centre[l][std::min(k, count[l] - 1)];
+      vx[l] = a.x, vy[l] = a.y, vz[l] = a.z;
+    }
+    rotate_parts(qw, qx, qy, qz, vx, vy, vz);
+    for (size_t l = 0; l < 4; ++l) {
+      if (k >= count[l]) continue;
+      const Vec3 off{vx[l], vy[l], vz[l]};
+      s.sphere_offset[first[l] + k] = off;
+      s.sphere_pos[first[l] + k] = s.pos[c + l] + off;
+    }
+  }
+}
+
+void spheres_clumps(const Model& m, State& s, size_t c0, size_t c1) {
+  if (c1 - c0 == 4 && cpu_has_avx2()) return spheres_clump_quad_avx2(m, s, c0);
+  for (size_t c = c0; c < c1; ++c) spheres_clump(m, s, c);
+}
+
 namespace {
 // A plain sphere: its type's one sphere sits at the centre (+0 in every bit) and its inertia is
 // isotropic. Its offset is then +-0 whenever a step reads it (add_clump rotates +0, and

@@ -47,6 +47,8 @@ bool first_half_plain_spheres(const Model& model, State& state, size_t c0, size_
 bool second_half_plain_spheres(const Model& model, State& state, size_t c0, size_t c1);
 bool cpu_has_avx2();
 void spheres_clump(const Model& model, State& state, size_t c);
+// spheres_clump of clumps c0 .. c1 - 1 (at most 4): four in AVX2 lanes where the CPU has it; the same bits.
+void spheres_clumps(const Model& model, State& state, size_t c0, size_t c1);
 // with the load the force stage just summed (reduce_clump); time is not advanced
 void second_half_clump(const Model& model, State& state, size_t c, const ClumpLoad& load);
 // second_half_clump of clumps c and c + 1 with their loads, omega in the lanes as above

@@ -129,7 +129,7 @@ void World::step() {
       const size_t c0 = 4 * p, c1 = std::min(c0 + 4, nc);
       if (!first_half_plain_spheres(m, s, c0, c1)) {
         first_half_clumps(m, s, c0, c1);
-        for (size_t c = c0; c < c1; ++c) spheres_clump(m, s, c);
+        spheres_clumps(m, s, c0, c1);
       }
       if (check_moves)
         for (int i = s.clump_first_sphere[c0]; i < s.clump_first_sphere[c1]; ++i) {

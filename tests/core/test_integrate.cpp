@@ -174,7 +174,8 @@ TEST(Integrate, DivisionFreeRotationAndRenormalisationEqualThePlainForms) {
 
 // first_half_clump_pair and second_half_clump_pair (two general rotations in the lanes of a
 // vector register) give the bits of first/second_half_clump one clump at a time, and
-// spheres_clump's offsets (two spheres in the lanes) those of rotate(): an asymmetric clump, a dimer, a lone sphere and
+// spheres_clump's offsets (two spheres in the lanes) those of rotate(), and spheres_clumps' (four
+// clumps' spheres in AVX2 lanes) those of spheres_clump: an asymmetric clump, a dimer, a lone sphere and
 // an isotropic clump in every pairing, spun from slowly to beyond the sine series' range
 // (|w| dt / 4 > 2e-2: the pair then goes one at a time), under gravity and a torque, 200
 // steps. Fails if an operation of the lane form differs from the scalar one in order or kind.
@@ -242,6 +243,12 @@ TEST(Integrate, TwoClumpsInVectorLanesGetTheBitsOfOneAtATime) {
     first_half_clump(md, four, four.n_clumps() - 1);
     ASSERT_TRUE(same(one.quat, four.quat) && same(one.omega, four.omega)) << "step " << step;
     ASSERT_TRUE(same(one.pos, four.pos) && same(one.vel, four.vel) && same(one.angmom, four.angmom)) << "step " << step;
+    // the sphere offsets of four clumps at a time (their spheres in the lanes; the quads hold
+    // 1, 2 or 5 spheres per clump, a lone sphere and the -0 sphere): spheres_clump's bits
+    for (size_t c = 0; c < one.n_clumps(); ++c) spheres_clump(md, one, c);
+    for (size_t c = 0; c + 3 < four.n_clumps(); c += 4) spheres_clumps(md, four, c, c + 4);
+    spheres_clumps(md, four, four.n_clumps() - 1, four.n_clumps());
+    ASSERT_TRUE(same(one.sphere_offset, four.sphere_offset) && same(one.sphere_pos, four.sphere_pos)) << "step " << step;
   }
   std::printf("quads: %d in lanes (AVX2 %s)\n", quads, cpu_has_avx2() ? "yes" : "no: as pairs");
   EXPECT_EQ(quads, 200);
