@@ -468,9 +468,15 @@ void contacts_team(const Model& m, State& s, const Eval& eval, StepSplits* split
   std::vector<WallSlots::NewOwner> take;
   std::vector<uint32_t> release;
   const double t0 = loop_clock();
-  const auto [g0, g1] = sp.gather.range(t, team, n);
+  size_t g0 = LoopSplit::even_cut(n, t, team), g1 = LoopSplit::even_cut(n, t + 1, team);
+  if (splits) {  // the spheres of this thread's clump pairs (World::step sums onto them next)
+    const size_t nc = s.n_clumps(), pairs = (nc + 1) / 2;
+    const auto [p0, p1] = sp.gather_second_half.range(t, team, pairs);
+    g0 = static_cast<size_t>(s.clump_first_sphere[std::min(2 * p0, nc)]);
+    g1 = static_cast<size_t>(s.clump_first_sphere[std::min(2 * p1, nc)]);
+  }
   gather_spheres(m, s, g0, g1, eval, scratch, take, release);
-  sp.gather.add_time(t, loop_clock() - t0);
+  sp.gather_second_half.add_time(t, loop_clock() - t0);
   // a sphere reads only its own block, so the pool may change only once every sphere is done
   WallSlots& ws = s.walls;
   if (!take.empty() || !release.empty()) {
@@ -480,9 +486,11 @@ void contacts_team(const Model& m, State& s, const Eval& eval, StepSplits* split
       ws.pending_release.insert(ws.pending_release.end(), release.begin(), release.end());
     }
   }
+  if (splits) return;  // World::step: its clump loop reads this thread's spheres only, and it
+                       // hands the wall slots out after its region
   // the barrier also completes sphere_force/torque for the sums onto clumps that follow. The
-  // pool is not read again before the next barrier (World::step's clump loop ends with one), so
-  // the other threads need not wait for the hand-out: one barrier per step, as before the pool
+  // pool is not read again before the next barrier, so the other threads need not wait for the
+  // hand-out
 #pragma omp barrier
 #pragma omp single nowait
   ws.apply_pending();  // sorts by sphere: the pool's layout does not depend on the threads

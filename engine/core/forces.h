@@ -20,7 +20,10 @@ inline constexpr size_t kPairRowBlock = 32;
 // Writes nb.slots/tj/touching, sphere_force, sphere_torque, walls. Called inside a
 // parallel region, the team shares the work (every thread must call it); outside, it opens one.
 // splits (World's, may be null: even splits): the threads' shares of the pair rows and the
-// gather, and their times there (loop_split.h); they change no result bit.
+// gather, and their times there (loop_split.h); they change no result bit. With splits, each
+// thread gathers the spheres of its clump pairs (StepSplits::gather_second_half) and returns
+// without waiting for the others: the caller sums onto those clumps on the same thread, and
+// hands out the wall slots (WallSlots::apply_pending) once the team is done.
 // close (World's, may be null): where valid, the entries the rows test (close_list.h; built for
 // this state); otherwise every entry of each row. It changes no result bit either.
 void compute_contacts(const Model& model, State& state, StepSplits* splits = nullptr, const CloseList* close = nullptr);

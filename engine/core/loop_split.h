@@ -65,10 +65,14 @@ class LoopSplit {
 };
 
 // The step's balanced loops: the first half-kick (clump quads), the pair rows (blocks of 32
-// rows), the gather with the wall contacts (spheres), the sums onto clumps with the second
-// half-kick (clump pairs). Owned by World (speed only: not State, not hashed, not saved).
+// rows), and the gather with the wall contacts followed by the sums onto clumps with the second
+// half-kick, on one cut (clump pairs; the gather takes those pairs' spheres): each thread sums
+// onto its clumps the forces it gathered itself, so no barrier between the two and no sphere's
+// forces move between the cores (session 25: with a cut each, the gather's and the second
+// half's cuts lay ~500 spheres apart in the spreading case). Owned by World (speed only: not
+// State, not hashed, not saved).
 struct StepSplits {
-  LoopSplit first_half, rows, gather, second_half;
+  LoopSplit first_half, rows, gather_second_half;
 };
 
 // Seconds on a monotonic clock (for the threads' loop times).

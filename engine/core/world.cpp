@@ -99,7 +99,8 @@ void World::set_ready() {
 // rebuild; then the close list's build where it is due (close_list.h), the contacts, the sums onto
 // clumps, the second half-kick and the blow-up check (one region: pair rows, gather, one loop
 // over clumps). Each loop gives each thread a contiguous range, cut by the threads' measured
-// times (StepSplits, loop_split.h): the cuts, like fusing the loops, change no result.
+// times (StepSplits, loop_split.h): the cuts, like fusing the loops, change no result. The
+// gather and the clump loop after it share one cut, so no barrier stands between them.
 // Small systems (below Stepping::parallel_min_spheres) run on one thread: a barrier costs more
 // than their work.
 void World::step() {
@@ -153,15 +154,14 @@ void World::step() {
   long bad = -1;
   const double vmax2 = m.stepping.max_speed * m.stepping.max_speed;
   splits_.rows.prepare(blocks, team, balance);
-  splits_.gather.prepare(ns, team, balance);
-  splits_.second_half.prepare(pairs, team, balance);
+  splits_.gather_second_half.prepare(pairs, team, balance);
 #pragma omp parallel if (par) reduction(max : bad)
   {
     if (build_close) build_close_list(m, s, close_);  // the team shares both
     compute_contacts(m, s, &splits_, &close_);
     const int t = omp_get_thread_num();
     const double t0 = loop_clock();
-    const auto [p0, p1] = splits_.second_half.range(t, omp_get_num_threads(), pairs);
+    const auto [p0, p1] = splits_.gather_second_half.range(t, omp_get_num_threads(), pairs);  // (the gather's)
     for (size_t p = p0; p < p1; ++p) {  // two at a time (second_half_clump_pair)
       const size_t c0 = 2 * p, c1 = std::min(c0 + 2, nc);
       if (second_half_plain_spheres(m, s, c0, c1)) {
@@ -178,8 +178,9 @@ void World::step() {
           bad = std::max(bad, static_cast<long>(c));
       }
     }
-    splits_.second_half.add_time(t, loop_clock() - t0);
+    splits_.gather_second_half.add_time(t, loop_clock() - t0);
   }
+  s.walls.apply_pending();  // (compute_contacts left it to the end of the region)
   s.time += m.stepping.dt;
   ++s.step;
   if (bad >= 0) check_state(m, s);  // throws BlowUpError naming the clump

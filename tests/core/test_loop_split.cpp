@@ -65,7 +65,7 @@ uint64_t stepped_hash(int threads, double skew, bool balance) {
   World& w = *packing;
   w.step();  // sizes the splits
   StepSplits& sp = w.splits();
-  for (LoopSplit* l : {&sp.first_half, &sp.rows, &sp.gather, &sp.second_half}) {
+  for (LoopSplit* l : {&sp.first_half, &sp.rows, &sp.gather_second_half}) {
     EXPECT_EQ(l->cuts().size(), static_cast<size_t>(threads) + 1);
     if (skew < 0 || threads != 2) continue;
     const size_t n = l->cuts().back();
