@@ -13,6 +13,7 @@
 #include "engine/core/spatial_order.h"
 #include "engine/core/state_io.h"
 #include "engine/record/bytes.h"
+#include "git_commit.h"  // SPREADLAB_GIT_COMMIT (build dir: engine/record/git_commit.cmake)
 #include "engine/util/atomic_file.h"
 #include "engine/util/errors.h"
 
@@ -266,7 +267,7 @@ nlohmann::json SpreadingSession::finish(double wall_session, int64_t steps_sessi
       wall > 0 ? static_cast<double>(st.n_spheres()) * static_cast<double>(steps) / wall : 0.0;
   s["threads"] = omp_get_max_threads();
   s["state_hash"] = hash_hex(state_hash(st));
-  s["commit"] = SPREADLAB_GIT_COMMIT;  // the source the run was built from (CMakeLists.txt)
+  s["commit"] = SPREADLAB_GIT_COMMIT;  // the source the run was built from (git_commit.h)
   s["D"] = c_.D;
   s["gap_over_D"] = c_.gap / c_.D;
   s["speed"] = c_.U;
