@@ -1,9 +1,11 @@
 // Google Benchmark microbenchmarks of the engine's kernels (docs/performance.md): the JKR
 // inversion, one contact evaluation through the law, and the stages of World::step on the
-// settled spheres-5k bench scene (neighbour build, contact forces, integration).
+// settled spheres-5k bench scene (neighbour build, contact forces, integration), the sphere
+// offsets on clumps-3's.
 // Run: build/bin/bench_micro [--benchmark_filter=...]; threads via OMP_NUM_THREADS.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <random>
 
 #include "bench/scenes.h"
@@ -108,6 +110,30 @@ void BM_Integrate(benchmark::State& st) {
                                                 benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_Integrate)->Unit(benchmark::kMicrosecond);
+
+// The sphere offsets and positions of the clumps-3 bench bed's clumps (three-sphere clumps) from
+// their orientations; argument 1: four clumps at a time in AVX2 lanes (spheres_clumps, as
+// World::step), 0: one clump at a time (spheres_clump, two spheres in SSE2 lanes). The same bits.
+void BM_SphereOffsets(benchmark::State& st) {
+  static bench::BenchWorld w = bench::make_bench_world("clumps-3", bench::default_cache_dir());
+  const Model& m = w.world->model();
+  State& s = w.world->state();
+  const size_t nc = s.n_clumps();
+  for (auto _ : st) {
+    for (size_t c0 = 0; c0 < nc; c0 += 4) {
+      const size_t c1 = std::min(c0 + 4, nc);
+      if (st.range(0) != 0) {
+        spheres_clumps(m, s, c0, c1);
+      } else {
+        for (size_t c = c0; c < c1; ++c) spheres_clump(m, s, c);
+      }
+    }
+    benchmark::ClobberMemory();
+  }
+  st.counters["spheres/s"] = benchmark::Counter(static_cast<double>(s.n_spheres()),
+                                                benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_SphereOffsets)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 void BM_Step(benchmark::State& st) {
   // a world of its own: the benchmarks above move the spheres without their forces (BM_Integrate)
