@@ -18,6 +18,10 @@ add_compile_options(-Wall -Wextra)
 # Results must be bit-identical across thread counts and machines of one kind: no fast-math,
 # no FMA contraction that could differ between vectorised and scalar paths.
 add_compile_options(-ffp-contract=off)
+# GCC's -Wpsabi notes that a 64-byte vector passed by value between functions compiled for
+# different targets has another ABI; the contacts' vector lanes (engine/contact/kernels_lanes.h)
+# are always inlined, so no such vector crosses a call.
+add_compile_options(-Wno-psabi)
 if(SPREADLAB_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

@@ -1,4 +1,4 @@
-// spreadlab bench [--scene NAME] [--threads N] [--steps S] [--order morton|settled] [--json] [--cache-dir DIR]
+// spreadlab bench [--scene NAME] [--threads N] [--steps S] [--order morton|settled] [--contact-lanes 0|4|8] [--json] [--cache-dir DIR]
 // Runs a standard benchmark scene (bench/scenes.h) from its cached settled bed and prints the
 // figures of docs/performance.md: sphere-steps/s, clump-steps/s, contacts per sphere, bytes
 // per sphere. Only the stepping phase is timed.
@@ -31,6 +31,7 @@ struct BenchArgs {
   bool no_cache = false;
   std::string export_lammps;
   std::string order = "settled";
+  int contact_lanes = 8;
 };
 
 void log_stderr(const char* s) { std::fprintf(stderr, "%s\n", s); }
@@ -59,6 +60,11 @@ void add_bench(CLI::App& app) {
                   "spreadlab runs by default) or morton (a space-filling curve: run.spatial_order = true)")
       ->capture_default_str()
       ->check(CLI::IsMember({"morton", "settled"}));
+  cmd->add_option("--contact-lanes", a->contact_lanes,
+                  "the widest lanes of the sphere-sphere contacts: 8 (AVX-512 where the CPU has it, else AVX2), 4 "
+                  "(AVX2), 0 (one at a time); the same bits at every width")
+      ->capture_default_str()
+      ->check(CLI::IsMember({0, 4, 8}));
   cmd->add_option("--export-lammps", a->export_lammps,
                   "write the settled system as a LAMMPS/LIGGGHTS data file (bench/peers) and stop");
   cmd->callback([a]() {
@@ -75,6 +81,7 @@ void add_bench(CLI::App& app) {
     }
     // after the export: the peers read the settled order (their own sorting is theirs)
     if (a->order == "morton") sort_clumps_spatially(w.model(), w.state());
+    w.set_contact_lane_width(a->contact_lanes);
     const long long steps = a->steps > 0 ? a->steps : std::max<long long>(200, static_cast<long long>(4e7 / ns));
     w.run(a->warmup);
     const int64_t builds0 = s.nb.builds, close_builds0 = w.close_list().builds;
@@ -130,7 +137,7 @@ void add_bench(CLI::App& app) {
     j["settle_wall_seconds"] = bw.settle_wall_seconds;
     j["law"] = w.model().law.description;
     j["order"] = a->order;
-    j["contact_lanes"] = contacts_in_lanes(w.model(), s);  // AVX2 lanes (the same bits either way)
+    j["contact_lanes"] = contact_lanes(w.model(), s);  // 8: AVX-512, 4: AVX2, 0: none (the same bits)
     j["state_hash"] = hash_hex(state_hash(s));
     if (a->json) {
       std::printf("%s\n", j.dump().c_str());
@@ -150,7 +157,10 @@ void add_bench(CLI::App& app) {
                 j["close_entries_per_sphere"].get<double>(), static_cast<long long>(w.close_list().builds - close_builds0));
     std::printf("  %.0f bytes per sphere (state + lists + history), peak RSS %.0f bytes per sphere\n",
                 j["bytes_per_sphere"].get<double>(), j["peak_rss_bytes_per_sphere"].get<double>());
-    std::printf("  sphere-sphere contacts %s\n", j["contact_lanes"].get<bool>() ? "four at a time in AVX2 lanes" : "one at a time");
+    const int lanes = j["contact_lanes"].get<int>();
+    std::printf("  sphere-sphere contacts %s\n", lanes == 8   ? "eight at a time in AVX-512 lanes"
+                                                 : lanes == 4 ? "four at a time in AVX2 lanes"
+                                                              : "one at a time");
   });
 }
 

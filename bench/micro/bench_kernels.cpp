@@ -87,17 +87,18 @@ void BM_NeighbourBuild(benchmark::State& st) {
 }
 BENCHMARK(BM_NeighbourBuild)->Unit(benchmark::kMillisecond);
 
-// The force stage; argument 1: the sphere-sphere contacts four at a time in AVX2 lanes
-// (Stepping::contact_lanes, where the CPU has AVX2), 0: one at a time. The same bits either way.
+// The force stage; argument: the widest lanes of the sphere-sphere contacts
+// (Stepping::contact_lane_width: 8 in AVX-512 lanes where the CPU has them, 4 in AVX2 lanes, 0
+// one at a time). The same bits at every width.
 void BM_ComputeContacts(benchmark::State& st) {
   World& w = *scene5k().world;
   Model m = w.model();
-  m.stepping.contact_lanes = st.range(0) != 0;
+  m.stepping.contact_lane_width = static_cast<int>(st.range(0));
   for (auto _ : st) compute_contacts(m, w.state());
   st.counters["spheres/s"] = benchmark::Counter(static_cast<double>(w.state().n_spheres()),
                                                 benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_ComputeContacts)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ComputeContacts)->Arg(0)->Arg(4)->Arg(8)->Unit(benchmark::kMicrosecond);
 
 void BM_Integrate(benchmark::State& st) {
   World& w = *scene5k().world;

@@ -178,104 +178,82 @@ struct NearEntries {
   std::vector<uint32_t> row_end;  // per row of the block: one past its last near entry
 };
 
-// Rows i0 .. i1 - 1 as pair_row, but the near entries' contacts four at a time in AVX2 lanes
-// (the fast JKR law, kernels_lanes.h; no rolling springs): first every
-// row's distance tests, then the contacts (a lane the lanes do not take, by the scalar path),
-// then every row's sums and slots in entry order, so the same bits as pair_row row by row.
+// The near entries of a block as the lanes read them (kernels_lanes.h run_groups): group(q0,
+// lanes) looks up each lane's spheres, clumps, parameters and history; result(l, out) keeps
+// lane l's result, or evaluates it by the scalar path where the lanes declined it.
 template <class Eval>
-__attribute__((target("avx2"))) void pair_rows_lanes(const Model& m, State& s, size_t i0, size_t i1, double width,
-                                                     const RowEntries& rows, const Eval& eval, RowSlotChanges& changes,
-                                                     NearEntries& near) {
-  using namespace contact::lanes;
-  NeighbourList& nb = s.nb;
-  const double range = m.interaction_range;
-  near.e.clear();
-  near.row_end.clear();
-  for (size_t i = i0; i < i1; ++i) {
-    const double ri = s.sphere_radius[i];
-    const Vec3 pi = s.sphere_pos[i];
-    for (uint32_t q = rows.begin(i); q < rows.end(i); ++q) {
-      Entry e;
-      if (!far_entry(s, i, rows.at(q), pi, ri, range, width, false, nb, changes, e)) {
-        near.e.push_back(e);
-        // what the lanes will read of j's clump: on the way in while the other rows are tested
-        const size_t cj = static_cast<size_t>(s.sphere_clump[e.j]);
-        __builtin_prefetch(&s.vel[cj]);
-        __builtin_prefetch(&s.omega[cj]);
-        __builtin_prefetch(&s.clump_contact[cj]);
-        __builtin_prefetch(&s.sphere_offset[e.j]);
-        if (e.slot) __builtin_prefetch(&nb.slots.hist[e.slot - 1]);
-      }
-    }
-    near.row_end.push_back(static_cast<uint32_t>(near.e.size()));
-  }
-  const size_t n = near.e.size();
-  near.r.resize(n);
-  const PairSlots& ps = nb.slots;
-  for (size_t q0 = 0; q0 < n; q0 += 4) {
-    const size_t lanes = std::min<size_t>(4, n - q0);
-    const Entry* e[4];
-    size_t ci[4], cj[4];
-    const contact::PairParams* p[4];
-    contact::History h[4];
-    M4 ok{};
-    for (size_t l = 0; l < 4; ++l) {
+struct NearLanes {
+  const Model& m;
+  NeighbourList& nb;
+  const State& s;
+  const Eval& eval;
+  NearEntries& near;
+  static constexpr int kMax = 8;
+  size_t q0 = 0;
+  const Entry* e[kMax] = {};
+  size_t ci[kMax] = {}, cj[kMax] = {};
+  const contact::PairParams* p[kMax] = {};
+  contact::History h[kMax] = {};
+
+  size_t size() const { return near.e.size(); }
+  double dt() const { return m.stepping.dt; }
+  void group(size_t first, int lanes, int n_lanes) {
+    q0 = first;
+    for (int l = 0; l < n_lanes; ++l) {
       e[l] = &near.e[q0 + (l < lanes ? l : 0)];  // a short group repeats its first entry
       ci[l] = static_cast<size_t>(s.sphere_clump[e[l]->i]);
       cj[l] = static_cast<size_t>(s.sphere_clump[e[l]->j]);
       p[l] = &m.pair(s.clump_contact[ci[l]].material, s.clump_contact[cj[l]].material);
-      h[l] = e[l]->slot ? ps.hist[e[l]->slot - 1] : contact::History{};
-      ok[l] = l < lanes && (h[l].bonded & 1u) && p[l]->gamma > 0 && p[l]->jkr_c > 0 && p[l]->jkr_k > 0 ? -1 : 0;
-    }
-    PairLanesIn in;
-    in.d = gather4x3([&](int l) { return e[l]->d; });
-    in.dist2 = gather4([&](int l) { return e[l]->dist2; });
-    in.ri = gather4([&](int l) { return s.sphere_radius[e[l]->i]; });
-    in.rj = gather4([&](int l) { return s.sphere_radius[e[l]->j]; });
-    in.vel_i = gather4x3([&](int l) { return s.vel[ci[l]]; });
-    in.omega_i = gather4x3([&](int l) { return s.omega[ci[l]]; });
-    in.off_i = gather4x3([&](int l) { return s.sphere_offset[e[l]->i]; });
-    in.vel_j = gather4x3([&](int l) { return s.vel[cj[l]]; });
-    in.omega_j = gather4x3([&](int l) { return s.omega[cj[l]]; });
-    in.off_j = gather4x3([&](int l) { return s.sphere_offset[e[l]->j]; });
-    in.mass_i = gather4([&](int l) { return s.clump_contact[ci[l]].mass; });
-    in.mass_j = gather4([&](int l) { return s.clump_contact[cj[l]].mass; });
-    in.Estar = gather4([&](int l) { return p[l]->Estar; });
-    in.Gstar = gather4([&](int l) { return p[l]->Gstar; });
-    in.beta = gather4([&](int l) { return p[l]->beta; });
-    in.mu = gather4([&](int l) { return p[l]->mu; });
-    in.gamma = gather4([&](int l) { return p[l]->gamma; });
-    in.jkr_c = gather4([&](int l) { return p[l]->jkr_c; });
-    in.jkr_k = gather4([&](int l) { return p[l]->jkr_k; });
-    in.tangential = gather4x3([&](int l) { return h[l].tangential; });
-    in.aux = gather4([&](int l) { return static_cast<double>(h[l].aux); });
-    in.ok = ok;
-    in.dt = m.stepping.dt;
-    PairLanesOut out;
-    jkr_visco_mindlin4(in, out);
-    for (size_t l = 0; l < lanes; ++l) {
-      EntryResult& r = near.r[q0 + l];
-      if (!out.ok[l]) {  // not a lane's case: the scalar path
-        near_entry(m, nb, s, *e[l], false, eval, r);
-        continue;
-      }
-      r.F = {out.F.x[l], out.F.y[l], out.F.z[l]};
-      r.torque_i = {out.torque_i.x[l], out.torque_i.y[l], out.torque_i.z[l]};
-      r.tj = {out.torque_j.x[l], out.torque_j.y[l], out.torque_j.z[l]};
-      r.h = h[l];
-      r.h.tangential = {out.tangential.x[l], out.tangential.y[l], out.tangential.z[l]};
-      r.h.aux = static_cast<float>(out.sqrt_a[l]);
-      r.act = true;
+      h[l] = e[l]->slot ? nb.slots.hist[e[l]->slot - 1] : contact::History{};
     }
   }
-  size_t q = 0;
-  for (size_t i = i0; i < i1; ++i) {
-    Vec3 Fi, Ti;
-    for (const size_t end = near.row_end[i - i0]; q < end; ++q) apply_entry(nb, near.e[q], near.r[q], Fi, Ti, changes);
-    s.sphere_force[i] = Fi;
-    s.sphere_torque[i] = Ti;
+  const Vec3& d(int l) const { return e[l]->d; }
+  double dist2(int l) const { return e[l]->dist2; }
+  double ri(int l) const { return s.sphere_radius[e[l]->i]; }
+  double rj(int l) const { return s.sphere_radius[e[l]->j]; }
+  const Vec3& vel_i(int l) const { return s.vel[ci[l]]; }
+  const Vec3& omega_i(int l) const { return s.omega[ci[l]]; }
+  const Vec3& off_i(int l) const { return s.sphere_offset[e[l]->i]; }
+  const Vec3& vel_j(int l) const { return s.vel[cj[l]]; }
+  const Vec3& omega_j(int l) const { return s.omega[cj[l]]; }
+  const Vec3& off_j(int l) const { return s.sphere_offset[e[l]->j]; }
+  double mass_i(int l) const { return s.clump_contact[ci[l]].mass; }
+  double mass_j(int l) const { return s.clump_contact[cj[l]].mass; }
+  const contact::PairParams& params(int l) const { return *p[l]; }
+  const contact::History& hist(int l) const { return h[l]; }
+  bool eligible(int l) const { return (h[l].bonded & 1u) && p[l]->gamma > 0 && p[l]->jkr_c > 0 && p[l]->jkr_k > 0; }
+  template <class Out>
+  void result(int l, const Out& out) {
+    EntryResult& r = near.r[q0 + static_cast<size_t>(l)];
+    if (!out.ok[l]) {  // not a lane's case: the scalar path
+      near_entry(m, nb, s, *e[l], false, eval, r);
+      return;
+    }
+    r.F = {out.F.x[l], out.F.y[l], out.F.z[l]};
+    r.torque_i = {out.torque_i.x[l], out.torque_i.y[l], out.torque_i.z[l]};
+    r.tj = {out.torque_j.x[l], out.torque_j.y[l], out.torque_j.z[l]};
+    r.h = h[l];
+    r.h.tangential = {out.tangential.x[l], out.tangential.y[l], out.tangential.z[l]};
+    r.h.aux = static_cast<float>(out.sqrt_a[l]);
+    r.act = true;
   }
-}
+};
+
+// The rows in AVX2 lanes and in AVX-512 lanes (pair_rows_lanes.inc, one source).
+namespace rows_avx2 {
+namespace lanes = contact::lanes::avx2;
+using V = contact::lanes::V4;
+#define SPREADLAB_ROWS_TARGET SPREADLAB_TARGET_AVX2
+#include "engine/core/pair_rows_lanes.inc"
+#undef SPREADLAB_ROWS_TARGET
+}  // namespace rows_avx2
+namespace rows_avx512 {
+namespace lanes = contact::lanes::avx512;
+using V = contact::lanes::V8;
+#define SPREADLAB_ROWS_TARGET SPREADLAB_TARGET_AVX512
+#include "engine/core/pair_rows_lanes.inc"
+#undef SPREADLAB_ROWS_TARGET
+}  // namespace rows_avx512
 
 // Wall contacts of sphere i, added to its force and torque; slots not hit are freed. A sphere
 // that owns no block works on `scratch` (its slots clear, as a block's are before a first
@@ -395,12 +373,15 @@ __attribute__((noinline)) void gather_spheres(const Model& m, State& s, size_t i
   }
 }
 
-// Whether the rows take pair_rows_lanes: the fast JKR law, no rolling springs, AVX2, and
-// Stepping::contact_lanes.
+// The lanes the rows take (0: none, pair_row): for the fast JKR law with no rolling springs,
+// the widest of Stepping::contact_lane_width that the CPU has (8: AVX-512, 4: AVX2).
 template <class Eval>
 constexpr bool has_lanes = std::is_same_v<Eval, FastEval<contact::FastKind::JkrViscoMindlin>>;
-inline bool use_lanes(const Model& m, const NeighbourList& nb) {
-  return m.stepping.contact_lanes && nb.roll.empty() && cpu_has_avx2();
+inline int lane_width(const Model& m, const NeighbourList& nb) {
+  if (!nb.roll.empty()) return 0;
+  const int w = m.stepping.contact_lane_width;
+  if (w >= 8 && cpu_has_avx512()) return 8;
+  return w >= 4 && cpu_has_avx2() ? 4 : 0;
 }
 
 // Every thread of the team calls this: rows, the pair slots handed out by one thread, gather,
@@ -431,11 +412,14 @@ void contacts_team(const Model& m, State& s, const Eval& eval, StepSplits* split
     const auto [b0, b1] = sp.rows.range(t, team, blocks);
     bool lanes = false;
     if constexpr (has_lanes<Eval>) {
-      if ((lanes = use_lanes(m, nb))) {
+      const int w = lane_width(m, nb);
+      if ((lanes = w > 0)) {
         NearEntries near;
-        for (size_t b = b0; b < b1; ++b)
-          pair_rows_lanes(m, s, b * kPairRowBlock, std::min(n, (b + 1) * kPairRowBlock), width, rows, eval, changes,
-                          near);
+        for (size_t b = b0; b < b1; ++b) {
+          const size_t i0 = b * kPairRowBlock, i1 = std::min(n, (b + 1) * kPairRowBlock);
+          if (w == 8) rows_avx512::pair_rows_lanes(m, s, i0, i1, width, rows, eval, changes, near);
+          else rows_avx2::pair_rows_lanes(m, s, i0, i1, width, rows, eval, changes, near);
+        }
       }
     }
     if (!lanes) {
@@ -511,8 +495,8 @@ static void compute_contacts_team(const Model& m, State& s, StepSplits* splits, 
   }
 }
 
-bool contacts_in_lanes(const Model& m, const State& s) {
-  return contact::fast_kind(m.law) == contact::FastKind::JkrViscoMindlin && use_lanes(m, s.nb);
+int contact_lanes(const Model& m, const State& s) {
+  return contact::fast_kind(m.law) == contact::FastKind::JkrViscoMindlin ? lane_width(m, s.nb) : 0;
 }
 
 void compute_contacts(const Model& m, State& s, StepSplits* splits, const CloseList* close) {

@@ -13,7 +13,7 @@ struct State;
 struct StepSplits;
 struct CloseList;
 
-// Pair rows per block of the rows' loop (and per call of its AVX2 lanes path): a block's near
+// Pair rows per block of the rows' loop (and per call of its vector lanes path): a block's near
 // entries stay in L1; the rows' split (StepSplits::rows) counts blocks of this many rows.
 inline constexpr size_t kPairRowBlock = 32;
 
@@ -27,10 +27,11 @@ inline constexpr size_t kPairRowBlock = 32;
 // close (World's, may be null): where valid, the entries the rows test (close_list.h; built for
 // this state); otherwise every entry of each row. It changes no result bit either.
 void compute_contacts(const Model& model, State& state, StepSplits* splits = nullptr, const CloseList* close = nullptr);
-// Whether compute_contacts evaluates the sphere-sphere contacts four at a time in AVX2 lanes
-// (the JKR fast law, no rolling springs, Stepping::contact_lanes, a CPU
-// with AVX2); the results are the same bits either way.
-bool contacts_in_lanes(const Model& model, const State& state);
+// How many sphere-sphere contacts compute_contacts evaluates at a time in vector lanes: 8 in
+// AVX-512 lanes, 4 in AVX2 lanes, 0 one at a time (the JKR fast law with no rolling springs
+// takes the lanes, up to Stepping::contact_lane_width and what the CPU has); the results are
+// the same bits at every width.
+int contact_lanes(const Model& model, const State& state);
 // The total force (N, incl. gravity) and torque (N m, about the centre of mass) on a clump.
 struct ClumpLoad {
   Vec3 force, torque;

@@ -268,6 +268,12 @@ bool cpu_has_avx2() {
   return yes;
 }
 
+bool cpu_has_avx512() {
+  static const bool yes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+                          __builtin_cpu_supports("avx512vl");
+  return yes;
+}
+
 bool first_half_clump_quad(const Model& m, State& s, size_t c) {
   if (cpu_has_avx2()) return first_half_clump_quad_avx2(m, s, c);
   const bool a = first_half_clump_pair(m, s, c), b = first_half_clump_pair(m, s, c + 2);

@@ -46,6 +46,8 @@ bool first_half_plain_spheres(const Model& model, State& state, size_t c0, size_
 // reduce_clump and second_half_clump of clumps c0 .. c1 - 1 (at most 4) in the same case, or false.
 bool second_half_plain_spheres(const Model& model, State& state, size_t c0, size_t c1);
 bool cpu_has_avx2();
+// AVX-512 F, DQ and VL (the contacts' eight lanes, forces.cpp)
+bool cpu_has_avx512();
 void spheres_clump(const Model& model, State& state, size_t c);
 // spheres_clump of clumps c0 .. c1 - 1 (at most 4): four in AVX2 lanes where the CPU has it; the same bits.
 void spheres_clumps(const Model& model, State& state, size_t c0, size_t c1);

@@ -74,10 +74,11 @@ struct Stepping {
   // World::step runs systems with fewer spheres on one thread (a barrier then costs more than
   // the work); results are the same either way. 0 = always use the OpenMP threads.
   int parallel_min_spheres = 2048;
-  // Evaluate the sphere-sphere contacts of the fast JKR law four at a time in AVX2 vector lanes
-  // where the CPU has AVX2 (engine/contact/kernels_lanes.h): the same bits as one at a time
-  // (tests/core/test_pair_lanes.cpp); false = one at a time always (for those tests).
-  bool contact_lanes = true;
+  // The widest vector lanes in which the sphere-sphere contacts of the fast JKR law are
+  // evaluated, several at a time (engine/contact/kernels_lanes.h): 8 = AVX-512 where the CPU has
+  // it, else AVX2; 4 = AVX2 at most; 0 = one at a time always. The same bits at every width
+  // (tests/core/test_pair_lanes.cpp); the narrower widths are there for those tests.
+  int contact_lane_width = 8;
   // Move the cuts between the threads' ranges of the step's loops so that their measured times
   // even out (engine/core/loop_split.h): the same bits either way; false = even counts.
   bool balance_threads = true;

@@ -49,6 +49,9 @@ class World {
   bool ready() const { return ready_; }
   // The threads' shares of the step's loops (speed only; loop_split.h). Tests force cuts here.
   StepSplits& splits() { return splits_; }
+  // The widest lanes of the sphere-sphere contacts (Stepping::contact_lane_width; speed only,
+  // the same bits at every width): the bench's --contact-lanes.
+  void set_contact_lane_width(int width) { model_.stepping.contact_lane_width = width; }
   // The close list the pair rows test (close_list.h; speed only). Tests and the bench read it.
   const CloseList& close_list() const { return close_; }
 

@@ -107,6 +107,8 @@ const std::vector<KeySpec>& schema() {
           "move the cuts between the threads' shares of each loop of the step so that their measured times even out (as LAMMPS' balance by time): speed only, the results are the same bit for bit (tests/core/test_loop_split.cpp); false: even counts of clumps and spheres per thread")),
       N(B("run.close_list", true,
           "let the pair rows test each step only the list's entries within reach plus a close skin (a second Verlet level, rebuilt from the list, its skin adapted as it runs): speed only, the results are the same bit for bit (tests/core/test_close_list.cpp); given up by itself while it would hold most of the list (docs/performance.md, session 24)")),
+      N(S("run.contact_lanes", "widest", {"widest", "avx2", "off"},
+          "the vector lanes in which the sphere-sphere contacts of the JKR law are evaluated several at a time: \"widest\" = eight in AVX-512 lanes where the CPU has AVX-512, else four in AVX2 lanes; \"avx2\" = four at most; \"off\" = one at a time. Speed only: the results are the same bit for bit (tests/core/test_pair_lanes.cpp)")),
       N(D("run.skin_over_rmin", 0.4, 0.05, 10,
           "Verlet skin over the smallest sphere radius: the neighbour list holds the pairs within their contact range plus the skin and is rebuilt when the two largest moves since its build sum to it. Speed only: the results are the same bit for bit (tests/core/test_neighbours.cpp); larger, fewer rebuilds and longer lists; 0.4 to 1.2 were within 2 % of each other on the fast gap tier (docs/performance.md)")),
       D("run.max_speed_over_U", 100, 2, 1e6, "a clump faster than this x U is a blow-up"),

@@ -25,7 +25,7 @@ struct PackingSpec {
   // general clump path, not the lone sphere's (ClumpType::lone_at_origin needs +0)
   bool general_sphere_path = false;
   double skin = 0;  // m, Verlet skin (0: the engine's default, 0.4 x the smallest radius)
-  bool contact_lanes = true;  // Stepping::contact_lanes
+  int contact_lane_width = 8;  // Stepping::contact_lane_width
   bool balance_threads = true;  // Stepping::balance_threads
   bool close_list = true;  // Stepping::close_list
   bool gravity = true;     // false: none (the clumps keep their velocities until they touch)
@@ -69,7 +69,7 @@ inline std::unique_ptr<World> small_packing(const PackingSpec& spec) {
   m.planes.push_back({{L, 0, 0}, {-1, 0, 0}, 0});
   m.stepping.dt = 0.25 * rayleigh_time(r_min, mat);
   m.stepping.skin = spec.skin;
-  m.stepping.contact_lanes = spec.contact_lanes;
+  m.stepping.contact_lane_width = spec.contact_lane_width;
   m.stepping.balance_threads = spec.balance_threads;
   m.stepping.close_list = spec.close_list;
   if (!spec.gravity) m.stepping.gravity = {0, 0, 0};

@@ -28,7 +28,7 @@ test::PackingSpec spec_of(bool close, bool lanes, bool rolling) {
   spec.layers = 5;
   spec.shapes = {{{{0, 0, 0}, 9e-6}}, {{{0, 0, 0}, 11e-6}}, {{{-4e-6, 0, 0}, 8e-6}, {{5e-6, 1e-6, 0}, 7e-6}}};
   spec.close_list = close;
-  spec.contact_lanes = lanes;
+  spec.contact_lane_width = lanes ? 8 : 0;
   spec.rolling = rolling;
   return spec;
 }

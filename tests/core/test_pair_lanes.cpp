@@ -1,6 +1,7 @@
-// The sphere-sphere contacts four at a time in AVX2 lanes (engine/contact/kernels_lanes.h, used by
-// forces.cpp pair_rows_lanes) give the scalar path's bits: pair_geom + evaluate_fast of the
-// JKR law, contact by contact, and a settling packing stepped with and without the lanes.
+// The sphere-sphere contacts four at a time in AVX2 lanes and eight in AVX-512 lanes
+// (engine/contact/kernels_lanes.h, used by forces.cpp pair_rows_lanes) give the scalar path's
+// bits: pair_geom + evaluate_fast of the JKR law, contact by contact, and a settling packing
+// stepped with and without the lanes.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -33,50 +34,74 @@ struct Case {
   contact::History h;
 };
 
-// The lanes of four cases (as pair_rows_lanes fills them).
-__attribute__((target("avx2"))) contact::lanes::PairLanesOut run_lanes(const Case* c, const contact::PairParams& p,
-                                                                      double dt) {
-  using namespace contact::lanes;
-  PairLanesIn in;
-  in.d = gather4x3([&](int l) { return c[l].d; });
-  in.dist2 = gather4([&](int l) { return c[l].dist2; });
-  in.ri = gather4([&](int l) { return c[l].a.radius; });
-  in.rj = gather4([&](int l) { return c[l].b.radius; });
-  in.vel_i = gather4x3([&](int l) { return c[l].a.vel; });
-  in.omega_i = gather4x3([&](int l) { return c[l].a.omega; });
-  in.off_i = gather4x3([&](int l) { return c[l].a.offset; });
-  in.vel_j = gather4x3([&](int l) { return c[l].b.vel; });
-  in.omega_j = gather4x3([&](int l) { return c[l].b.omega; });
-  in.off_j = gather4x3([&](int l) { return c[l].b.offset; });
-  in.mass_i = gather4([&](int l) { return c[l].a.mass; });
-  in.mass_j = gather4([&](int l) { return c[l].b.mass; });
-  in.Estar = bcast(p.Estar);
-  in.Gstar = bcast(p.Gstar);
-  in.beta = bcast(p.beta);
-  in.mu = bcast(p.mu);
-  in.gamma = bcast(p.gamma);
-  in.jkr_c = bcast(p.jkr_c);
-  in.jkr_k = bcast(p.jkr_k);
-  in.tangential = gather4x3([&](int l) { return c[l].h.tangential; });
-  in.aux = gather4([&](int l) { return static_cast<double>(c[l].h.aux); });
-  for (int l = 0; l < 4; ++l) in.ok[l] = (c[l].h.bonded & 1u) ? -1 : 0;
-  in.dt = dt;
-  PairLanesOut out;
-  jkr_visco_mindlin4(in, out);
-  return out;
-}
+// One lane's result.
+struct LaneResult {
+  Vec3 F, torque_i, torque_j, tangential;
+  double sqrt_a = 0;
+  bool ok = false;
+};
 
-}  // namespace
+// N cases as pair_rows_lanes hands its near entries to the lanes (kernels_lanes.h run_groups).
+struct CaseLanes {
+  const Case* c;
+  size_t n;
+  const contact::PairParams& p;
+  double step;
+  LaneResult* r;
+  size_t q0 = 0;
+  size_t size() const { return n; }
+  double dt() const { return step; }
+  void group(size_t first, int, int) { q0 = first; }
+  const Case& k(int l) const { return c[q0 + static_cast<size_t>(l)]; }
+  const Vec3& d(int l) const { return k(l).d; }
+  double dist2(int l) const { return k(l).dist2; }
+  double ri(int l) const { return k(l).a.radius; }
+  double rj(int l) const { return k(l).b.radius; }
+  const Vec3& vel_i(int l) const { return k(l).a.vel; }
+  const Vec3& omega_i(int l) const { return k(l).a.omega; }
+  const Vec3& off_i(int l) const { return k(l).a.offset; }
+  const Vec3& vel_j(int l) const { return k(l).b.vel; }
+  const Vec3& omega_j(int l) const { return k(l).b.omega; }
+  const Vec3& off_j(int l) const { return k(l).b.offset; }
+  double mass_i(int l) const { return k(l).a.mass; }
+  double mass_j(int l) const { return k(l).b.mass; }
+  const contact::PairParams& params(int) const { return p; }
+  const contact::History& hist(int l) const { return k(l).h; }
+  bool eligible(int l) const { return (k(l).h.bonded & 1u) != 0; }
+  template <class Out>
+  void result(int l, const Out& out) {
+    LaneResult& x = r[q0 + static_cast<size_t>(l)];
+    x.F = {out.F.x[l], out.F.y[l], out.F.z[l]};
+    x.torque_i = {out.torque_i.x[l], out.torque_i.y[l], out.torque_i.z[l]};
+    x.torque_j = {out.torque_j.x[l], out.torque_j.y[l], out.torque_j.z[l]};
+    x.tangential = {out.tangential.x[l], out.tangential.y[l], out.tangential.z[l]};
+    x.sqrt_a = out.sqrt_a[l];
+    x.ok = out.ok[l] != 0;
+  }
+};
+
+// compiled for each width's target, as forces.cpp's rows_avx2 / rows_avx512
+__attribute__((target(SPREADLAB_TARGET_AVX2))) void run_lanes4(CaseLanes& src) {
+  contact::lanes::avx2::run_groups<contact::lanes::V4>(src);
+}
+__attribute__((target(SPREADLAB_TARGET_AVX512))) void run_lanes8(CaseLanes& src) {
+  contact::lanes::avx512::run_groups<contact::lanes::V8>(src);
+}
+void run_lanes(int width, const Case* c, const contact::PairParams& p, double dt, LaneResult* r) {
+  CaseLanes src{c, static_cast<size_t>(width), p, dt, r};
+  if (width == 8) run_lanes8(src);
+  else run_lanes4(src);
+}
 
 // Random bonded contacts (overlaps from -2 to 40 nm, some at exactly 0), velocities and spins
 // from rest to 1 m/s (so that Newton takes from 0 to many steps after its warm start), offsets
 // of multi-sphere clumps, tangential springs from clear to far past the Coulomb limit
-// (sliding), warm starts from the last step's root and from poor guesses, and unbonded lanes.
-// Every lane the kernel takes must give pair_geom + evaluate_fast's force, torques on i and on
-// j (forces.cpp near_entry's), spring and float root bit for bit; the lanes it declines must be those the scalar path
-// handles differently (negative overlap, no warm start, no bond).
-TEST(PairLanes, FourContactsInLanesGetTheBitsOfTheScalarLaw) {
-  if (!cpu_has_avx2()) GTEST_SKIP() << "no AVX2 on this CPU: the lanes are not used";
+// (sliding), warm starts from the last step's root and from poor guesses, and unbonded lanes,
+// in groups of `width` lanes. Every lane the kernel takes must give pair_geom + evaluate_fast's
+// force, torques on i and on j (forces.cpp near_entry's), spring and float root bit for bit;
+// the lanes it declines must be those the scalar path handles differently (negative overlap,
+// no warm start, no bond).
+void check_lanes_against_the_scalar_law(int width) {
   Material mat;
   mat.gamma = 1.4e-3;
   mat.friction = 0.5;
@@ -93,9 +118,10 @@ TEST(PairLanes, FourContactsInLanesGetTheBitsOfTheScalarLaw) {
   std::mt19937_64 rng(17);
   auto uni = [&]() { return static_cast<double>(rng() >> 11) * 0x1.0p-53 - 0.5; };  // [-0.5, 0.5)
   int taken = 0, declined = 0, slid = 0, newton_long = 0;
-  for (int group = 0; group < 20000; ++group) {
-    Case c[4];
-    for (int l = 0; l < 4; ++l) {
+  const int groups = 80000 / width;  // 80,000 contacts at either width
+  for (int group = 0; group < groups; ++group) {
+    Case c[8];
+    for (int l = 0; l < width; ++l) {
       Case& k = c[l];
       k.a.radius = 10e-6 + 12e-6 * (uni() + 0.5);
       k.b.radius = 10e-6 + 12e-6 * (uni() + 0.5);
@@ -125,15 +151,16 @@ TEST(PairLanes, FourContactsInLanesGetTheBitsOfTheScalarLaw) {
       const double s_prev = contact::jkr::sqrt_contact_radius_warm(prev_overlap, g.Rstar, cj, 0.0);
       k.h.aux = kind == 7 ? 0.0f : kind == 8 ? static_cast<float>(3 * s_prev) : static_cast<float>(s_prev);
     }
-    const contact::lanes::PairLanesOut out = run_lanes(c, p, dt);
-    for (int l = 0; l < 4; ++l) {
+    LaneResult out[8];
+    run_lanes(width, c, p, dt, out);
+    for (int l = 0; l < width; ++l) {
       const Case& k = c[l];
       Vec3 li, lj;
       const contact::Geom g = pair_geom(k.d, k.dist2, k.a, k.b, dt, li, lj);
       contact::History h = k.h;
       Vec3 F, M;
       const bool act = contact::evaluate_fast<contact::FastKind::JkrViscoMindlin>(p, g, h, F, M);
-      if (!out.ok[l]) {
+      if (!out[l].ok) {
         ++declined;
         // declined only where the scalar path takes another branch than the lanes' one
         const double s0 = k.h.aux, p3 = s0 * s0 * s0, inv_R = 1.0 / g.Rstar;
@@ -145,39 +172,48 @@ TEST(PairLanes, FourContactsInLanesGetTheBitsOfTheScalarLaw) {
       }
       ++taken;
       ASSERT_TRUE(act);
-      const Vec3 Fl{out.F.x[l], out.F.y[l], out.F.z[l]};
-      const Vec3 Tl{out.torque_i.x[l], out.torque_i.y[l], out.torque_i.z[l]};
-      const Vec3 tl{out.tangential.x[l], out.tangential.y[l], out.tangential.z[l]};
-      const Vec3 Tjl{out.torque_j.x[l], out.torque_j.y[l], out.torque_j.z[l]};
+      const Vec3 &Fl = out[l].F, &Tl = out[l].torque_i, &tl = out[l].tangential, &Tjl = out[l].torque_j;
       const Vec3 T = cross(li, F) + M, Tj = cross(lj, -F) - M;
       ASSERT_TRUE(same_bits(F, Fl)) << "group " << group << " lane " << l;
       ASSERT_TRUE(same_bits(T, Tl)) << "group " << group << " lane " << l;
       ASSERT_TRUE(same_bits(Tj, Tjl)) << "group " << group << " lane " << l;
       ASSERT_TRUE(same_bits(h.tangential, tl)) << "group " << group << " lane " << l;
-      const float aux = static_cast<float>(out.sqrt_a[l]);
+      const float aux = static_cast<float>(out[l].sqrt_a);
       ASSERT_TRUE(same_bits(h.aux, aux)) << "group " << group << " lane " << l;
       contact::History h0 = k.h;
       const double fmax = p.mu * contact::kernels::jkr_normal_inline(p, g, h0).fn_friction;
       slid += norm(F - dot(F, g.n) * g.n) >= fmax * (1 - 1e-12);
-      newton_long += std::abs(static_cast<double>(k.h.aux) - out.sqrt_a[l]) > 1e-6 * out.sqrt_a[l];
+      newton_long += std::abs(static_cast<double>(k.h.aux) - out[l].sqrt_a) > 1e-6 * out[l].sqrt_a;
     }
   }
-  std::printf("lanes taken %d, declined %d; sliding %d, far warm starts %d\n", taken, declined, slid, newton_long);
+  std::printf("%d lanes: taken %d, declined %d; sliding %d, far warm starts %d\n", width, taken, declined, slid,
+              newton_long);
   EXPECT_GT(taken, 50000);
   EXPECT_GT(declined, 10000);
   EXPECT_GT(slid, 1000);
   EXPECT_GT(newton_long, 1000);
 }
+}  // namespace
+
+TEST(PairLanes, FourContactsInLanesGetTheBitsOfTheScalarLaw) {
+  if (!cpu_has_avx2()) GTEST_SKIP() << "no AVX2 on this CPU: the lanes are not used";
+  check_lanes_against_the_scalar_law(4);
+}
+
+TEST(PairLanes, EightContactsInLanesGetTheBitsOfTheScalarLaw) {
+  if (!cpu_has_avx512()) GTEST_SKIP() << "no AVX-512 on this CPU: the eight lanes are not used";
+  check_lanes_against_the_scalar_law(8);
+}
 
 namespace {
-uint64_t settle(bool lanes, bool clumps, int steps) {
+uint64_t settle(int lane_width, bool clumps, int steps) {
   test::PackingSpec spec;
   spec.seed = 23;
   spec.spacing = 24e-6;
   spec.layers = 5;
   spec.shapes = {{{{0, 0, 0}, 9e-6}}, {{{0, 0, 0}, 11e-6}}};
   if (clumps) spec.shapes.push_back({{{-4e-6, 0, 0}, 8e-6}, {{5e-6, 1e-6, 0}, 7e-6}});
-  spec.contact_lanes = lanes;
+  spec.contact_lane_width = lane_width;
   const std::unique_ptr<World> packing = test::small_packing(spec);
   World& w = *packing;
   w.run(steps);
@@ -185,10 +221,15 @@ uint64_t settle(bool lanes, bool clumps, int steps) {
 }
 }  // namespace
 
-// A settling JKR packing (spheres; spheres and dimers) stepped 2,000 steps with the lanes and
-// one contact at a time: the same state hash.
+// A settling JKR packing (spheres; spheres and dimers) stepped 2,000 steps in eight lanes (where
+// the CPU has AVX-512), in four and one contact at a time: the same state hash.
 TEST(PairLanes, ASettlingPackingHasTheSameHashWithAndWithoutTheLanes) {
   if (!cpu_has_avx2()) GTEST_SKIP() << "no AVX2 on this CPU: the lanes are not used";
-  EXPECT_EQ(settle(true, false, 2000), settle(false, false, 2000));
-  EXPECT_EQ(settle(true, true, 2000), settle(false, true, 2000));
+  for (const bool clumps : {false, true}) {
+    const uint64_t one = settle(0, clumps, 2000);
+    EXPECT_EQ(settle(4, clumps, 2000), one) << "clumps " << clumps;
+    if (cpu_has_avx512()) {
+      EXPECT_EQ(settle(8, clumps, 2000), one) << "clumps " << clumps;
+    }
+  }
 }

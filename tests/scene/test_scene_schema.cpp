@@ -126,9 +126,28 @@ TEST(SceneSchema, NeutralKeysAreLeftOutOfTheHashes) {
   c.set("run.close_list=false");
   EXPECT_FALSE(c.flag("run.close_list"));
   EXPECT_EQ(c.hash_of({""}), Scene{}.hash_of({""}));
+  // run.contact_lanes: the contacts' vector lanes (tests/core/test_pair_lanes.cpp)
+  ASSERT_NE(find_key("run.contact_lanes"), nullptr);
+  EXPECT_TRUE(find_key("run.contact_lanes")->neutral);
+  Scene l;
+  l.set("run.contact_lanes=off");
+  EXPECT_EQ(l.str("run.contact_lanes"), "off");
+  EXPECT_EQ(l.hash_of({""}), Scene{}.hash_of({""}));
+  EXPECT_THROW(l.set("run.contact_lanes=16"), InputError);  // not one of widest, avx2, off
   size_t neutral = 0;
   for (const auto& k : schema()) neutral += k.neutral;
-  EXPECT_EQ(neutral, 3u);  // only what a test shows to be neutral (add it here with its test)
+  EXPECT_EQ(neutral, 4u);  // only what a test shows to be neutral (add it here with its test)
+}
+
+// run.contact_lanes reaches the model as the widest lanes the contacts may take.
+TEST(SceneSchema, ContactLanesSetTheModelsLaneWidth) {
+  for (const auto& [value, width] : {std::pair{"widest", 8}, std::pair{"avx2", 4}, std::pair{"off", 0}}) {
+    Scene s;
+    s.set("powder.clumps=20");
+    s.set(std::string("run.contact_lanes=") + value);
+    const spreadlab::Model m = spreadlab::scene::build_model(s, spreadlab::scene::sample_case_powder(s));
+    EXPECT_EQ(m.stepping.contact_lane_width, width) << value;
+  }
 }
 
 TEST(SceneSchema, SurfaceEnergyFollowsPaperEq4) {

@@ -1,0 +1,50 @@
+// The pair rows in vector lanes for one target, included by forces.cpp once per target
+// namespace (rows_avx2, rows_avx512) with SPREADLAB_ROWS_TARGET (the target attribute's
+// string), `lanes` (the kernels' namespace for that target) and V (its vector) defined: the
+// whole row loop is compiled for the target, not only the law (compiled for the base target,
+// its distance tests and sums made the eight lanes slower than four: docs/performance.md,
+// session 26). Uses forces.cpp's Entry, NearEntries, far_entry, apply_entry and NearLanes.
+
+// Rows i0 .. i1 - 1 as pair_row, but the near entries' contacts kLanes<V> at a time in vector
+// lanes (the fast JKR law, kernels_lanes.h; no rolling springs): first every row's distance
+// tests, then the contacts (a lane the lanes do not take, by the scalar path), then every row's
+// sums and slots in entry order, so the same bits as pair_row row by row, at either width.
+template <class Eval>
+__attribute__((target(SPREADLAB_ROWS_TARGET))) void pair_rows_lanes(const Model& m, State& s, size_t i0, size_t i1,
+                                                                    double width, const RowEntries& rows,
+                                                                    const Eval& eval, RowSlotChanges& changes,
+                                                                    NearEntries& near) {
+  NeighbourList& nb = s.nb;
+  const double range = m.interaction_range;
+  near.e.clear();
+  near.row_end.clear();
+  for (size_t i = i0; i < i1; ++i) {
+    const double ri = s.sphere_radius[i];
+    const Vec3 pi = s.sphere_pos[i];
+    for (uint32_t q = rows.begin(i); q < rows.end(i); ++q) {
+      Entry e;
+      if (!far_entry(s, i, rows.at(q), pi, ri, range, width, false, nb, changes, e)) {
+        near.e.push_back(e);
+        // what the lanes will read of j's clump: on the way in while the other rows are tested
+        const size_t cj = static_cast<size_t>(s.sphere_clump[e.j]);
+        __builtin_prefetch(&s.vel[cj]);
+        __builtin_prefetch(&s.omega[cj]);
+        __builtin_prefetch(&s.clump_contact[cj]);
+        __builtin_prefetch(&s.sphere_offset[e.j]);
+        if (e.slot) __builtin_prefetch(&nb.slots.hist[e.slot - 1]);
+      }
+    }
+    near.row_end.push_back(static_cast<uint32_t>(near.e.size()));
+  }
+  near.r.resize(near.e.size());
+  NearLanes<Eval> src{m, nb, s, eval, near};
+  lanes::run_groups<V>(src);
+  size_t q = 0;
+  for (size_t i = i0; i < i1; ++i) {
+    Vec3 Fi, Ti;
+    for (const size_t end = near.row_end[i - i0]; q < end; ++q) apply_entry(nb, near.e[q], near.r[q], Fi, Ti, changes);
+    s.sphere_force[i] = Fi;
+    s.sphere_torque[i] = Ti;
+  }
+}
+
