@@ -29,9 +29,7 @@
 
 #include <numbers>
 
-// the target strings of the two widths (for their callers' target attributes too)
-#define SPREADLAB_TARGET_AVX2 "avx2"
-#define SPREADLAB_TARGET_AVX512 "avx2,avx512f,avx512dq,avx512vl"
+#include "engine/util/simd_targets.h"
 
 namespace spreadlab::contact::lanes {
 

@@ -7,6 +7,7 @@
 #include "engine/core/forces.h"
 #include "engine/core/model.h"
 #include "engine/core/state.h"
+#include "engine/util/simd_targets.h"
 
 namespace spreadlab {
 
@@ -27,6 +28,7 @@ struct Rot {
 
 using Lanes = double __attribute__((vector_size(16)));   // two clumps (SSE2, every x86-64)
 using Lanes4 = double __attribute__((vector_size(32)));  // four (AVX2, where the CPU has it)
+using Lanes8 = double __attribute__((vector_size(64)));  // eight (AVX-512, where the CPU has it)
 
 // Every lane of x within (-lim, lim) (the scalar forms' range tests).
 template <class V>
@@ -230,19 +232,16 @@ bool first_half_clump_pair(const Model& m, State& s, size_t c) {
   return true;
 }
 
-// Four clumps in AVX2 lanes; compiled for AVX2 alone (flatten: the templates above are inlined
-// into it and so compiled for AVX2 too), called only where the CPU has it.
-__attribute__((target("avx2"), flatten)) static bool first_half_clump_quad_avx2(const Model& m, State& s, size_t c) {
-  const ClumpType* t[4];
-  for (size_t k = 0; k < 4; ++k) t[k] = &m.types[static_cast<size_t>(s.clump_type[c + k])];
-  if (!general_rotation(*t[0]) || !general_rotation(*t[1]) || !general_rotation(*t[2]) || !general_rotation(*t[3])) {
-    first_half_clump_pair(m, s, c);
-    first_half_clump_pair(m, s, c + 2);
-    return false;
-  }
-  for (size_t k = 0; k < 4; ++k) kick_drift(m, s, c + k, *t[k]);
-  Lanes4 qw, qx, qy, qz, wx, wy, wz, ix, iy, iz;
-  for (size_t k = 0; k < 4; ++k) {
+// The first half-kick of the N general clumps c .. c + N - 1 (types t) in the N lanes of V:
+// kick_drift each, then their rotations side by side (one at a time if a lane is out of the
+// series' range). Returns whether the lanes' results were kept. Inlined into the functions
+// below, which compile it for their targets (it has no target of its own).
+template <class V, size_t N>
+__attribute__((always_inline)) inline bool first_half_general_lanes(const Model& m, State& s, size_t c,
+                                                                   const ClumpType* const* t) {
+  for (size_t k = 0; k < N; ++k) kick_drift(m, s, c + k, *t[k]);
+  V qw, qx, qy, qz, wx, wy, wz, ix, iy, iz;
+  for (size_t k = 0; k < N; ++k) {
     const Quat& q = s.quat[c + k];
     const Vec3 &l = s.angmom[c + k], &i = t[k]->inv_inertia;
     qw[k] = q.w, qx[k] = q.x, qy[k] = q.y, qz[k] = q.z;
@@ -253,13 +252,38 @@ __attribute__((target("avx2"), flatten)) static bool first_half_clump_quad_avx2(
   const double dt = m.stepping.dt;
   rotate_clump(0.5 * dt, dt, ix, iy, iz, qw, qx, qy, qz, wx, wy, wz, ok);
   if (!ok) {
-    for (size_t k = 0; k < 4; ++k) rotate_one(m, s, c + k, *t[k]);
+    for (size_t k = 0; k < N; ++k) rotate_one(m, s, c + k, *t[k]);
     return false;
   }
-  for (size_t k = 0; k < 4; ++k) {
+  for (size_t k = 0; k < N; ++k) {
     s.quat[c + k] = {qw[k], qx[k], qy[k], qz[k]};
     s.omega[c + k] = {wx[k], wy[k], wz[k]};
   }
+  return true;
+}
+
+// Four clumps in AVX2 lanes; compiled for AVX2 alone (flatten: the templates above are inlined
+// into it and so compiled for AVX2 too), called only where the CPU has it.
+__attribute__((target("avx2"), flatten)) static bool first_half_clump_quad_avx2(const Model& m, State& s, size_t c) {
+  const ClumpType* t[4];
+  for (size_t k = 0; k < 4; ++k) t[k] = &m.types[static_cast<size_t>(s.clump_type[c + k])];
+  if (!general_rotation(*t[0]) || !general_rotation(*t[1]) || !general_rotation(*t[2]) || !general_rotation(*t[3])) {
+    first_half_clump_pair(m, s, c);
+    first_half_clump_pair(m, s, c + 2);
+    return false;
+  }
+  return first_half_general_lanes<Lanes4, 4>(m, s, c, t);
+}
+
+// Eight clumps in AVX-512 lanes, the same way; nothing done unless all eight are general.
+__attribute__((target(SPREADLAB_TARGET_AVX512), flatten)) static bool first_half_clump_oct_avx512(const Model& m,
+                                                                                                 State& s, size_t c) {
+  const ClumpType* t[8];
+  for (size_t k = 0; k < 8; ++k) {
+    t[k] = &m.types[static_cast<size_t>(s.clump_type[c + k])];
+    if (!general_rotation(*t[k])) return false;
+  }
+  first_half_general_lanes<Lanes8, 8>(m, s, c, t);
   return true;
 }
 
@@ -278,6 +302,10 @@ bool first_half_clump_quad(const Model& m, State& s, size_t c) {
   if (cpu_has_avx2()) return first_half_clump_quad_avx2(m, s, c);
   const bool a = first_half_clump_pair(m, s, c), b = first_half_clump_pair(m, s, c + 2);
   return a && b;
+}
+
+bool first_half_clump_oct(const Model& m, State& s, size_t c) {
+  return cpu_has_avx512() && first_half_clump_oct_avx512(m, s, c);
 }
 
 // The second half-kick of clump c's momenta.
@@ -346,16 +374,17 @@ void spheres_clump(const Model& m, State& s, size_t c) {
   }
 }
 
-// spheres_clump of clumps c .. c + 3, sphere k of each clump in lane k of an AVX2 vector (a
-// clump with fewer spheres repeats its last one in its lane, not stored): rotate_parts'
-// operations in each lane, so the bits of spheres_clump (a lone sphere at its origin gets +0, as
-// there: rotate_parts of +0 is +0 for every q). Compiled for AVX2 alone, called only where the
-// CPU has it.
-__attribute__((target("avx2"), flatten)) static void spheres_clump_quad_avx2(const Model& m, State& s, size_t c) {
-  const Vec3* centre[4];
-  int first[4], count[4], most = 0;
-  Lanes4 qw, qx, qy, qz;
-  for (size_t l = 0; l < 4; ++l) {
+// spheres_clump of clumps c .. c + N - 1, sphere k of each clump in lane k of V (a clump with
+// fewer spheres repeats its last one in its lane, not stored): rotate_parts' operations in each
+// lane, so the bits of spheres_clump (a lone sphere at its origin gets +0, as there:
+// rotate_parts of +0 is +0 for every q). Inlined into the functions below, which compile it for
+// their targets and are called only where the CPU has them.
+template <class V, size_t N>
+__attribute__((always_inline)) inline void spheres_clumps_lanes(const Model& m, State& s, size_t c) {
+  const Vec3* centre[N];
+  int first[N], count[N], most = 0;
+  V qw, qx, qy, qz;
+  for (size_t l = 0; l < N; ++l) {
     const ClumpType& type = m.types[static_cast<size_t>(s.clump_type[c + l])];
     centre[l] = type.shape.centres.data();
     first[l] = s.clump_first_sphere[c + l];
@@ -365,13 +394,13 @@ __attribute__((target("avx2"), flatten)) static void spheres_clump_quad_avx2(con
     qw[l] = q.w, qx[l] = q.x, qy[l] = q.y, qz[l] = q.z;
   }
   for (int k = 0; k < most; ++k) {
-    Lanes4 vx, vy, vz;
-    for (size_t l = 0; l < 4; ++l) {
+    V vx, vy, vz;
+    for (size_t l = 0; l < N; ++l) {
       const Vec3& a = centre[l][std::min(k, count[l] - 1)];
       vx[l] = a.x, vy[l] = a.y, vz[l] = a.z;
     }
     rotate_parts(qw, qx, qy, qz, vx, vy, vz);
-    for (size_t l = 0; l < 4; ++l) {
+    for (size_t l = 0; l < N; ++l) {
       if (k >= count[l]) continue;
       const Vec3 off{vx[l], vy[l], vz[l]};
       s.sphere_offset[first[l] + k] = off;
@@ -379,8 +408,21 @@ __attribute__((target("avx2"), flatten)) static void spheres_clump_quad_avx2(con
     }
   }
 }
+__attribute__((target("avx2"), flatten)) static void spheres_clump_quad_avx2(const Model& m, State& s, size_t c) {
+  spheres_clumps_lanes<Lanes4, 4>(m, s, c);
+}
+__attribute__((target(SPREADLAB_TARGET_AVX512), flatten)) static void spheres_clump_oct_avx512(const Model& m,
+                                                                                              State& s, size_t c) {
+  spheres_clumps_lanes<Lanes8, 8>(m, s, c);
+}
 
 void spheres_clumps(const Model& m, State& s, size_t c0, size_t c1) {
+  if (c1 - c0 == 8 && cpu_has_avx512()) return spheres_clump_oct_avx512(m, s, c0);
+  if (c1 - c0 == 8) {
+    spheres_clumps(m, s, c0, c0 + 4);
+    spheres_clumps(m, s, c0 + 4, c1);
+    return;
+  }
   if (c1 - c0 == 4 && cpu_has_avx2()) return spheres_clump_quad_avx2(m, s, c0);
   for (size_t c = c0; c < c1; ++c) spheres_clump(m, s, c);
 }

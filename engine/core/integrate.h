@@ -36,6 +36,10 @@ bool first_half_clump_pair(const Model& model, State& state, size_t c);
 // (checked once at run time), else as two pairs; the same bits either way. Returns whether the
 // four lanes were used (without AVX2: whether both pairs' lanes were).
 bool first_half_clump_quad(const Model& model, State& state, size_t c);
+// The same for clumps c .. c + 7 in the eight lanes of an AVX-512 vector, where the CPU has
+// AVX-512 and all eight are general rotations (not isotropic); the same bits. Returns whether
+// it did them (false: nothing done, the caller takes them as quads).
+bool first_half_clump_oct(const Model& model, State& state, size_t c);
 // first_half_clump of clumps c0 .. c1 - 1 (at most 4): four, else pairs, else one at a time.
 void first_half_clumps(const Model& model, State& state, size_t c0, size_t c1);
 // first_half_clumps and spheres_clump of clumps c0 .. c1 - 1 (at most 4) when every one is a
@@ -49,7 +53,8 @@ bool cpu_has_avx2();
 // AVX-512 F, DQ and VL (the contacts' eight lanes, forces.cpp)
 bool cpu_has_avx512();
 void spheres_clump(const Model& model, State& state, size_t c);
-// spheres_clump of clumps c0 .. c1 - 1 (at most 4): four in AVX2 lanes where the CPU has it; the same bits.
+// spheres_clump of clumps c0 .. c1 - 1 (at most 4, or 8): four in AVX2 lanes where the CPU has
+// it, eight in AVX-512 lanes where it has that; the same bits.
 void spheres_clumps(const Model& model, State& state, size_t c0, size_t c1);
 // with the load the force stage just summed (reduce_clump); time is not advanced
 void second_half_clump(const Model& model, State& state, size_t c, const ClumpLoad& load);

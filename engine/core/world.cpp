@@ -127,8 +127,12 @@ void World::step() {
     const double t0 = loop_clock();
     const auto [p0, p1] = splits_.first_half.range(t, omp_get_num_threads(), quads);
     for (size_t p = p0; p < p1; ++p) {  // clumps four at a time (first_half_clump_quad)
-      const size_t c0 = 4 * p, c1 = std::min(c0 + 4, nc);
-      if (!first_half_plain_spheres(m, s, c0, c1)) {
+      size_t c0 = 4 * p, c1 = std::min(c0 + 4, nc);
+      if (p + 1 < p1 && c0 + 8 <= nc && first_half_clump_oct(m, s, c0)) {  // two quads at once: AVX-512
+        c1 = c0 + 8;
+        ++p;
+        spheres_clumps(m, s, c0, c1);
+      } else if (!first_half_plain_spheres(m, s, c0, c1)) {
         first_half_clumps(m, s, c0, c1);
         spheres_clumps(m, s, c0, c1);
       }

@@ -256,6 +256,53 @@ TEST(Integrate, TwoClumpsInVectorLanesGetTheBitsOfOneAtATime) {
   EXPECT_EQ(alone, 3 * 200);  // (4,5): clump 5 out of range; (6,7), (8,9): a sphere, an isotropic clump
 }
 
+// Eight general clumps at a time in AVX-512 lanes (first_half_clump_oct and spheres_clumps of
+// eight, World::step's pairs of quads): the bits of one at a time, 200 steps; octs (0-7) dimers
+// and tetramers in range and (8-15) with clump 12 spinning out of the series' range (all eight
+// then one at a time); (16-23) holds a sphere, so the oct declines and changes nothing.
+TEST(Integrate, EightClumpsInAvx512LanesGetTheBitsOfOneAtATime) {
+  if (!cpu_has_avx512()) GTEST_SKIP() << "no AVX-512 on this CPU: no eight lanes";
+  Model m = free_body_model(2e-8);
+  m.stepping.gravity = {0, 0, -9.81};
+  ClumpType dimer, tetra, ball;
+  dimer.shape = make_clump_template({{{-5e-6, 0, 0}, 8e-6}, {{5e-6, 0, 0}, 8e-6}}, "dimer");
+  tetra.shape = make_clump_template(
+      {{{-5e-6, 0, 0}, 6e-6}, {{5e-6, 0, 0}, 7e-6}, {{0, 6e-6, 0}, 6e-6}, {{0, 2e-6, 5e-6}, 5e-6}}, "tetra");
+  ball.shape = make_clump_template({{{0, 0, 0}, 9e-6}}, "ball");
+  m.types = {dimer, tetra, ball};
+  World w(m);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (size_t k = 0; k < 24; ++k) {
+    const Quat q = normalized(Quat{u(rng), u(rng), u(rng), u(rng)});
+    const Vec3 v{u(rng), u(rng), u(rng)}, spin{4e4 * u(rng), 4e4 * u(rng), 4e4 * u(rng)};
+    const int type = k == 19 ? 2 : static_cast<int>(k % 2);
+    w.add_clump(type, {100e-6 * static_cast<double>(k), 0, 50e-6}, q, v, k == 12 ? Vec3{2e7, -1e7, 1e7} : spin);
+  }
+  w.prepare();
+  const Model& md = w.model();
+  State one = w.state(), eight = w.state();
+  auto same = [](const auto& a, const auto& b) { return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof a[0]) == 0; };
+  int octs = 0;
+  for (int step = 0; step < 200; ++step) {
+    for (size_t c = 0; c < one.n_clumps(); ++c) first_half_clump(md, one, c);
+    octs += first_half_clump_oct(md, eight, 0);
+    octs += first_half_clump_oct(md, eight, 8);
+    const State before = eight;
+    ASSERT_FALSE(first_half_clump_oct(md, eight, 16));  // a sphere among them: nothing done
+    ASSERT_TRUE(same(before.quat, eight.quat) && same(before.vel, eight.vel) && same(before.pos, eight.pos));
+    first_half_clump_quad(md, eight, 16);
+    first_half_clump_quad(md, eight, 20);
+    ASSERT_TRUE(same(one.quat, eight.quat) && same(one.omega, eight.omega)) << "step " << step;
+    ASSERT_TRUE(same(one.pos, eight.pos) && same(one.vel, eight.vel) && same(one.angmom, eight.angmom)) << "step " << step;
+    // the sphere offsets of eight clumps at a time (2 or 4 spheres per clump; a sphere in 16-23)
+    for (size_t c = 0; c < one.n_clumps(); ++c) spheres_clump(md, one, c);
+    for (size_t c = 0; c < eight.n_clumps(); c += 8) spheres_clumps(md, eight, c, c + 8);
+    ASSERT_TRUE(same(one.sphere_offset, eight.sphere_offset) && same(one.sphere_pos, eight.sphere_pos)) << "step " << step;
+  }
+  EXPECT_EQ(octs, 2 * 200);
+}
+
 // first_half_plain_spheres / second_half_plain_spheres (World::step's path for blocks of plain
 // spheres) give the bits of the general stages (first_half_clumps + spheres_clump;
 // reduce_clump + second_half_clump): spheres of two sizes with contact forces and torques of
