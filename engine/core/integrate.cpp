@@ -374,17 +374,16 @@ void spheres_clump(const Model& m, State& s, size_t c) {
   }
 }
 
-// spheres_clump of clumps c .. c + N - 1, sphere k of each clump in lane k of V (a clump with
-// fewer spheres repeats its last one in its lane, not stored): rotate_parts' operations in each
-// lane, so the bits of spheres_clump (a lone sphere at its origin gets +0, as there:
-// rotate_parts of +0 is +0 for every q). Inlined into the functions below, which compile it for
-// their targets and are called only where the CPU has them.
-template <class V, size_t N>
-__attribute__((always_inline)) inline void spheres_clumps_lanes(const Model& m, State& s, size_t c) {
-  const Vec3* centre[N];
-  int first[N], count[N], most = 0;
-  V qw, qx, qy, qz;
-  for (size_t l = 0; l < N; ++l) {
+// spheres_clump of clumps c .. c + 3, sphere k of each clump in lane k of an AVX2 vector (a
+// clump with fewer spheres repeats its last one in its lane, not stored): rotate_parts'
+// operations in each lane, so the bits of spheres_clump (a lone sphere at its origin gets +0, as
+// there: rotate_parts of +0 is +0 for every q). Compiled for AVX2 alone, called only where the
+// CPU has it.
+__attribute__((target("avx2"), flatten)) static void spheres_clump_quad_avx2(const Model& m, State& s, size_t c) {
+  const Vec3* centre[4];
+  int first[4], count[4], most = 0;
+  Lanes4 qw, qx, qy, qz;
+  for (size_t l = 0; l < 4; ++l) {
     const ClumpType& type = m.types[static_cast<size_t>(s.clump_type[c + l])];
     centre[l] = type.shape.centres.data();
     first[l] = s.clump_first_sphere[c + l];
@@ -394,13 +393,13 @@ __attribute__((always_inline)) inline void spheres_clumps_lanes(const Model& m, 
     qw[l] = q.w, qx[l] = q.x, qy[l] = q.y, qz[l] = q.z;
   }
   for (int k = 0; k < most; ++k) {
-    V vx, vy, vz;
-    for (size_t l = 0; l < N; ++l) {
+    Lanes4 vx, vy, vz;
+    for (size_t l = 0; l < 4; ++l) {
       const Vec3& a = centre[l][std::min(k, count[l] - 1)];
       vx[l] = a.x, vy[l] = a.y, vz[l] = a.z;
     }
     rotate_parts(qw, qx, qy, qz, vx, vy, vz);
-    for (size_t l = 0; l < N; ++l) {
+    for (size_t l = 0; l < 4; ++l) {
       if (k >= count[l]) continue;
       const Vec3 off{vx[l], vy[l], vz[l]};
       s.sphere_offset[first[l] + k] = off;
@@ -408,17 +407,9 @@ __attribute__((always_inline)) inline void spheres_clumps_lanes(const Model& m, 
     }
   }
 }
-__attribute__((target("avx2"), flatten)) static void spheres_clump_quad_avx2(const Model& m, State& s, size_t c) {
-  spheres_clumps_lanes<Lanes4, 4>(m, s, c);
-}
-__attribute__((target(SPREADLAB_TARGET_AVX512), flatten)) static void spheres_clump_oct_avx512(const Model& m,
-                                                                                              State& s, size_t c) {
-  spheres_clumps_lanes<Lanes8, 8>(m, s, c);
-}
 
 void spheres_clumps(const Model& m, State& s, size_t c0, size_t c1) {
-  if (c1 - c0 == 8 && cpu_has_avx512()) return spheres_clump_oct_avx512(m, s, c0);
-  if (c1 - c0 == 8) {
+  if (c1 - c0 == 8) {  // (eight in AVX-512 lanes measured no faster than two quads: session 26)
     spheres_clumps(m, s, c0, c0 + 4);
     spheres_clumps(m, s, c0 + 4, c1);
     return;

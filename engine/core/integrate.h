@@ -53,8 +53,8 @@ bool cpu_has_avx2();
 // AVX-512 F, DQ and VL (the contacts' eight lanes, forces.cpp)
 bool cpu_has_avx512();
 void spheres_clump(const Model& model, State& state, size_t c);
-// spheres_clump of clumps c0 .. c1 - 1 (at most 4, or 8): four in AVX2 lanes where the CPU has
-// it, eight in AVX-512 lanes where it has that; the same bits.
+// spheres_clump of clumps c0 .. c1 - 1 (at most 4, or 8 as two quads): four in AVX2 lanes where
+// the CPU has it; the same bits.
 void spheres_clumps(const Model& model, State& state, size_t c0, size_t c1);
 // with the load the force stage just summed (reduce_clump); time is not advanced
 void second_half_clump(const Model& model, State& state, size_t c, const ClumpLoad& load);

@@ -257,7 +257,7 @@ TEST(Integrate, TwoClumpsInVectorLanesGetTheBitsOfOneAtATime) {
 }
 
 // Eight general clumps at a time in AVX-512 lanes (first_half_clump_oct and spheres_clumps of
-// eight, World::step's pairs of quads): the bits of one at a time, 200 steps; octs (0-7) dimers
+// eight as two quads, World::step's pairs of quads): the bits of one at a time, 200 steps; octs (0-7) dimers
 // and tetramers in range and (8-15) with clump 12 spinning out of the series' range (all eight
 // then one at a time); (16-23) holds a sphere, so the oct declines and changes nothing.
 TEST(Integrate, EightClumpsInAvx512LanesGetTheBitsOfOneAtATime) {
@@ -295,7 +295,7 @@ TEST(Integrate, EightClumpsInAvx512LanesGetTheBitsOfOneAtATime) {
     first_half_clump_quad(md, eight, 20);
     ASSERT_TRUE(same(one.quat, eight.quat) && same(one.omega, eight.omega)) << "step " << step;
     ASSERT_TRUE(same(one.pos, eight.pos) && same(one.vel, eight.vel) && same(one.angmom, eight.angmom)) << "step " << step;
-    // the sphere offsets of eight clumps at a time (2 or 4 spheres per clump; a sphere in 16-23)
+    // the sphere offsets of eight clumps (two quads; 2 or 4 spheres per clump, a sphere in 16-23)
     for (size_t c = 0; c < one.n_clumps(); ++c) spheres_clump(md, one, c);
     for (size_t c = 0; c < eight.n_clumps(); c += 8) spheres_clumps(md, eight, c, c + 8);
     ASSERT_TRUE(same(one.sphere_offset, eight.sphere_offset) && same(one.sphere_pos, eight.sphere_pos)) << "step " << step;
