@@ -128,11 +128,13 @@ void World::step() {
     const auto [p0, p1] = splits_.first_half.range(t, omp_get_num_threads(), quads);
     for (size_t p = p0; p < p1; ++p) {  // clumps four at a time (first_half_clump_quad)
       size_t c0 = 4 * p, c1 = std::min(c0 + 4, nc);
-      if (p + 1 < p1 && c0 + 8 <= nc && first_half_clump_oct(m, s, c0)) {  // two quads at once: AVX-512
+      if (first_half_plain_spheres(m, s, c0, c1)) {
+        // done: the kick and drift of plain spheres (first, so that sphere beds ask no more)
+      } else if (p + 1 < p1 && c0 + 8 <= nc && first_half_clump_oct(m, s, c0)) {  // two quads at once: AVX-512
         c1 = c0 + 8;
         ++p;
         spheres_clumps(m, s, c0, c1);
-      } else if (!first_half_plain_spheres(m, s, c0, c1)) {
+      } else {
         first_half_clumps(m, s, c0, c1);
         spheres_clumps(m, s, c0, c1);
       }
