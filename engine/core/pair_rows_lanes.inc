@@ -1,9 +1,10 @@
 // The pair rows in vector lanes for one target, included by forces.cpp once per target
 // namespace (rows_avx2, rows_avx512) with SPREADLAB_ROWS_TARGET (the target attribute's
 // string), `lanes` (the kernels' namespace for that target) and V (its vector) defined: the
-// whole row loop is compiled for the target, not only the law (compiled for the base target,
-// its distance tests and sums made the eight lanes slower than four: docs/performance.md,
-// session 26). Uses forces.cpp's Entry, NearEntries, far_entry, apply_entry and NearLanes.
+// whole row loop is compiled for the target, not only the law (with the law's groups alone
+// compiled per target and the distance tests and sums for the base target, both widths ran
+// 4-10 % slower than session 25's AVX2 loop: docs/performance.md, session 26). Uses
+// forces.cpp's Entry, NearEntries, far_entry, apply_entry and NearLanes.
 
 // Rows i0 .. i1 - 1 as pair_row, but the near entries' contacts kLanes<V> at a time in vector
 // lanes (the fast JKR law, kernels_lanes.h; no rolling springs): first every row's distance
