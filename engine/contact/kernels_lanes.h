@@ -20,8 +20,8 @@
 // target: GCC inlines a function only into one compiled for the same or a wider target, so a
 // template marked for AVX2 could not call AVX-512 intrinsics, and one compiled for AVX2 runs
 // its eight lanes as pairs of AVX2 registers with 16 instead of 32 registers (measured: the
-// AVX-512-compiled eight lanes took spheres-5k from 78.9 to 73.6-74.5 ns per sphere-step on
-// one thread, the eight lanes compiled for AVX2 gained nothing; docs/performance.md, session
+// AVX-512-compiled eight lanes took spheres-5k from 79.5-79.9 to 74.9-75.8 ns per sphere-step
+// on one thread, the eight lanes compiled for AVX2 gained nothing; docs/performance.md, session
 // 26). lanes::avx2 may be called only where the CPU has AVX2 (engine/core/integrate.h
 // cpu_has_avx2), lanes::avx512 only where it has AVX-512 F, DQ and VL (cpu_has_avx512).
 #pragma once
@@ -47,6 +47,11 @@ template <class V>
 struct X3 {
   V x, y, z;
 };
+// Lane l of a as a T with x, y, z (a Vec3): how the callers take each lane's result.
+template <class T, class V>
+inline T lane(const X3<V>& a, int l) {
+  return {a.x[l], a.y[l], a.z[l]};
+}
 
 // One lane per contact between sphere i (the row's) and sphere j (the entry's partner).
 template <class V>

@@ -229,11 +229,11 @@ struct NearLanes {
       near_entry(m, nb, s, *e[l], false, eval, r);
       return;
     }
-    r.F = {out.F.x[l], out.F.y[l], out.F.z[l]};
-    r.torque_i = {out.torque_i.x[l], out.torque_i.y[l], out.torque_i.z[l]};
-    r.tj = {out.torque_j.x[l], out.torque_j.y[l], out.torque_j.z[l]};
+    r.F = contact::lanes::lane<Vec3>(out.F, l);
+    r.torque_i = contact::lanes::lane<Vec3>(out.torque_i, l);
+    r.tj = contact::lanes::lane<Vec3>(out.torque_j, l);
     r.h = h[l];
-    r.h.tangential = {out.tangential.x[l], out.tangential.y[l], out.tangential.z[l]};
+    r.h.tangential = contact::lanes::lane<Vec3>(out.tangential, l);
     r.h.aux = static_cast<float>(out.sqrt_a[l]);
     r.act = true;
   }

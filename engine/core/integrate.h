@@ -50,7 +50,7 @@ bool first_half_plain_spheres(const Model& model, State& state, size_t c0, size_
 // reduce_clump and second_half_clump of clumps c0 .. c1 - 1 (at most 4) in the same case, or false.
 bool second_half_plain_spheres(const Model& model, State& state, size_t c0, size_t c1);
 bool cpu_has_avx2();
-// AVX-512 F, DQ and VL (the contacts' eight lanes, forces.cpp)
+// AVX-512 F, DQ and VL (the eight lanes of the contacts, forces.cpp, and of first_half_clump_oct)
 bool cpu_has_avx512();
 void spheres_clump(const Model& model, State& state, size_t c);
 // spheres_clump of clumps c0 .. c1 - 1 (at most 4, or 8 as two quads): four in AVX2 lanes where

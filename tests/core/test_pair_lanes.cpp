@@ -71,10 +71,10 @@ struct CaseLanes {
   template <class Out>
   void result(int l, const Out& out) {
     LaneResult& x = r[q0 + static_cast<size_t>(l)];
-    x.F = {out.F.x[l], out.F.y[l], out.F.z[l]};
-    x.torque_i = {out.torque_i.x[l], out.torque_i.y[l], out.torque_i.z[l]};
-    x.torque_j = {out.torque_j.x[l], out.torque_j.y[l], out.torque_j.z[l]};
-    x.tangential = {out.tangential.x[l], out.tangential.y[l], out.tangential.z[l]};
+    x.F = contact::lanes::lane<Vec3>(out.F, l);
+    x.torque_i = contact::lanes::lane<Vec3>(out.torque_i, l);
+    x.torque_j = contact::lanes::lane<Vec3>(out.torque_j, l);
+    x.tangential = contact::lanes::lane<Vec3>(out.tangential, l);
     x.sqrt_a = out.sqrt_a[l];
     x.ok = out.ok[l] != 0;
   }
