@@ -49,6 +49,14 @@ void first_half_clumps(const Model& model, State& state, size_t c0, size_t c1);
 bool first_half_plain_spheres(const Model& model, State& state, size_t c0, size_t c1);
 // reduce_clump and second_half_clump of clumps c0 .. c1 - 1 (at most 4) in the same case, or false.
 bool second_half_plain_spheres(const Model& model, State& state, size_t c0, size_t c1);
+// first_half_plain_spheres of clumps c .. c + 7 in the eight lanes of AVX-512 vectors, where
+// the CPU has it and their spheres are the eight consecutive ones from c's first; the same bits
+// (plain_spheres_lanes.cpp). Returns false (nothing done) otherwise.
+bool first_half_plain_sphere_oct(const Model& model, State& state, size_t c);
+// second_half_plain_spheres of clumps c .. c + 7 the same way, with World::step's blow-up test:
+// bad becomes at least the largest of the eight whose |v|^2 is not <= vmax2 or whose position is
+// not finite.
+bool second_half_plain_sphere_oct(const Model& model, State& state, size_t c, double vmax2, long& bad);
 bool cpu_has_avx2();
 // AVX-512 F, DQ and VL (the eight lanes of the contacts, forces.cpp, and of first_half_clump_oct)
 bool cpu_has_avx512();

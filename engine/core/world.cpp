@@ -10,6 +10,7 @@
 #include "engine/core/forces.h"
 #include "engine/core/integrate.h"
 #include "engine/core/loop_split.h"
+#include "engine/core/moves_lanes.h"
 #include "engine/core/neighbours.h"
 #include "engine/util/errors.h"
 
@@ -126,11 +127,23 @@ void World::step() {
     const int t = omp_get_thread_num();
     const double t0 = loop_clock();
     const auto [p0, p1] = splits_.first_half.range(t, omp_get_num_threads(), quads);
+    MovesLanes moved_lanes;  // eight spheres' moves at a time (AVX-512), merged into moved below
+    const CloseList* close = check_close ? &close_ : nullptr;
+    auto add_move = [&](size_t i) {
+      Vec3 d = s.sphere_pos[i] - nb.ref_pos[i];
+      d.y = min_image(d.y, width);
+      moved.add(norm2(d));
+      if (check_close) moved_close.add(close_move2(d, close_.offset[i]));
+    };
     for (size_t p = p0; p < p1; ++p) {  // clumps four at a time (first_half_clump_quad)
       size_t c0 = 4 * p, c1 = std::min(c0 + 4, nc);
-      if (first_half_plain_spheres(m, s, c0, c1)) {
-        // done: the kick and drift of plain spheres (first, so that sphere beds ask no more)
-      } else if (p + 1 < p1 && c0 + 8 <= nc && first_half_clump_oct(m, s, c0)) {  // two quads at once: AVX-512
+      const bool two = p + 1 < p1 && c0 + 8 <= nc;  // two quads at once (AVX-512)
+      if (two && first_half_plain_sphere_oct(m, s, c0)) {
+        c1 = c0 + 8;  // done: the kick and drift of eight plain spheres (first: sphere beds ask no more)
+        ++p;
+      } else if (first_half_plain_spheres(m, s, c0, c1)) {
+        // done: four or fewer
+      } else if (two && first_half_clump_oct(m, s, c0)) {
         c1 = c0 + 8;
         ++p;
         spheres_clumps(m, s, c0, c1);
@@ -138,14 +151,16 @@ void World::step() {
         first_half_clumps(m, s, c0, c1);
         spheres_clumps(m, s, c0, c1);
       }
-      if (check_moves)
-        for (int i = s.clump_first_sphere[c0]; i < s.clump_first_sphere[c1]; ++i) {
-          Vec3 d = s.sphere_pos[i] - nb.ref_pos[i];
-          d.y = min_image(d.y, width);
-          moved.add(norm2(d));
-          if (check_close) moved_close.add(close_move2(d, close_.offset[i]));
-        }
+      if (check_moves) {
+        size_t i = static_cast<size_t>(s.clump_first_sphere[c0]);
+        const size_t i1 = static_cast<size_t>(s.clump_first_sphere[c1]);
+        for (; i + 8 <= i1; i += 8)
+          if (!add_moves_oct(moved_lanes, s, i, width, close))
+            for (size_t k = i; k < i + 8; ++k) add_move(k);
+        for (; i < i1; ++i) add_move(i);
+      }
     }
+    moved_lanes.merge_into(moved, moved_close);
     splits_.first_half.add_time(t, loop_clock() - t0);
   }
   if (!check_moves || list_may_miss_pairs(moved, m.stepping.skin)) update_neighbours(m, s, true);
@@ -170,6 +185,10 @@ void World::step() {
     const auto [p0, p1] = splits_.gather_second_half.range(t, omp_get_num_threads(), pairs);  // (the gather's)
     for (size_t p = p0; p < p1; ++p) {  // two at a time (second_half_clump_pair)
       const size_t c0 = 2 * p, c1 = std::min(c0 + 2, nc);
+      if (p + 3 < p1 && c0 + 8 <= nc && second_half_plain_sphere_oct(m, s, c0, vmax2, bad)) {
+        p += 3;  // done: eight plain spheres' sums and kicks and their blow-up test (AVX-512)
+        continue;
+      }
       if (second_half_plain_spheres(m, s, c0, c1)) {
         // done: the sums and the kick of plain spheres
       } else if (c1 - c0 == 2) {
