@@ -354,13 +354,20 @@ __attribute__((noinline)) void gather_spheres(const Model& m, State& s, size_t i
   const bool blade_moved = std::abs(s.blade.x_front - nb.blade_x_at_build) +
                                std::abs(s.blade.z_edge - nb.blade_z_at_build) >= m.stepping.skin;
   const uint8_t all = marked ? (blade_moved ? kNearBlade : 0) : kNearAny;
+  const uint32_t* const rev_slot = nb.rev_slot.data();
+  const Vec3 *const slot_f = nb.slots.f.data(), *const slot_tj = nb.slots.tj.data();
   for (size_t i = i0; i < i1; ++i) {
-    Vec3 F = s.sphere_force[i], T = s.sphere_torque[i];
-    for (uint32_t q = nb.rev_start[i]; q < nb.rev_start[i + 1]; ++q) {
-      if (!nb.rev_slot[q]) continue;  // does not touch
-      const uint32_t slot = nb.rev_slot[q] - 1;
-      F -= nb.slots.f[slot];
-      T += nb.slots.tj[slot];
+    Vec3 F, T;
+    {  // (the sums in locals of their own: F and T go to wall_sphere by reference, which kept
+       // them in memory through this loop, each term waiting on the last one's store)
+      Vec3 f = s.sphere_force[i], t = s.sphere_torque[i];
+      for (uint32_t q = nb.rev_start[i]; q < nb.rev_start[i + 1]; ++q) {
+        if (!rev_slot[q]) continue;  // does not touch
+        const uint32_t slot = rev_slot[q] - 1;
+        f -= slot_f[slot];
+        t += slot_tj[slot];
+      }
+      F = f, T = t;
     }
     const uint8_t near = static_cast<uint8_t>(all | (marked ? nb.near_walls[i] : 0));
     switch (wall_sphere(m, s, i, near, F, T, eval, scratch)) {
