@@ -117,6 +117,10 @@ void World::step() {
   const double width = m.domain.periodic_y ? m.domain.width : 0.0;
   const int team = par ? omp_get_max_threads() : 1;
   const bool balance = m.stepping.balance_threads;
+  // every clump a plain sphere (a sphere bed): eight at a time in the half-kicks (asked of a
+  // bed of clumps, where eight plain spheres in a row are rare, each quad and pair would pay
+  // the question)
+  const bool plain_bed = !m.compound_types && m.body_forces.empty();
   const size_t quads = (nc + 3) / 4, pairs = (nc + 1) / 2, blocks = (ns + kPairRowBlock - 1) / kPairRowBlock;
   splits_.first_half.prepare(quads, team, balance);
   LargestTwo moved;  // the two largest squared moves since the last build (m^2)
@@ -138,7 +142,7 @@ void World::step() {
     for (size_t p = p0; p < p1; ++p) {  // clumps four at a time (first_half_clump_quad)
       size_t c0 = 4 * p, c1 = std::min(c0 + 4, nc);
       const bool two = p + 1 < p1 && c0 + 8 <= nc;  // two quads at once (AVX-512)
-      if (two && first_half_plain_sphere_oct(m, s, c0)) {
+      if (two && plain_bed && first_half_plain_sphere_oct(m, s, c0)) {
         c1 = c0 + 8;  // done: the kick and drift of eight plain spheres (first: sphere beds ask no more)
         ++p;
       } else if (first_half_plain_spheres(m, s, c0, c1)) {
@@ -185,7 +189,7 @@ void World::step() {
     const auto [p0, p1] = splits_.gather_second_half.range(t, omp_get_num_threads(), pairs);  // (the gather's)
     for (size_t p = p0; p < p1; ++p) {  // two at a time (second_half_clump_pair)
       const size_t c0 = 2 * p, c1 = std::min(c0 + 2, nc);
-      if (p + 3 < p1 && c0 + 8 <= nc && second_half_plain_sphere_oct(m, s, c0, vmax2, bad)) {
+      if (plain_bed && p + 3 < p1 && c0 + 8 <= nc && second_half_plain_sphere_oct(m, s, c0, vmax2, bad)) {
         p += 3;  // done: eight plain spheres' sums and kicks and their blow-up test (AVX-512)
         continue;
       }

@@ -18,8 +18,8 @@ using namespace spreadlab;
 
 namespace {
 
-auto same = [](const auto& a, const auto& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof a[0]) == 0;
+auto same = [](const auto& a, const auto& b) {  // (empty: the loads not kept; memcmp may not take null)
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof a[0]) == 0);
 };
 
 // The scalar blow-up test of World::step for clumps c0 .. c1 - 1.
