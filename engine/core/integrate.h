@@ -50,7 +50,7 @@ bool first_half_plain_spheres(const Model& model, State& state, size_t c0, size_
 // reduce_clump and second_half_clump of clumps c0 .. c1 - 1 (at most 4) in the same case, or false.
 bool second_half_plain_spheres(const Model& model, State& state, size_t c0, size_t c1);
 // first_half_plain_spheres of clumps c .. c + 7 in the eight lanes of AVX-512 vectors, where
-// the CPU has it and their spheres are the eight consecutive ones from c's first; the same bits
+// the CPU has it and all eight are plain spheres (no body forces); the same bits
 // (plain_spheres_lanes.cpp). Returns false (nothing done) otherwise.
 bool first_half_plain_sphere_oct(const Model& model, State& state, size_t c);
 // second_half_plain_spheres of clumps c .. c + 7 the same way, with World::step's blow-up test:

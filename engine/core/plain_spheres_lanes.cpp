@@ -1,6 +1,7 @@
 // first_half_plain_spheres and second_half_plain_spheres (integrate.cpp) for eight plain spheres
 // at once in AVX-512 lanes, their Vec3s as they lie in the State's arrays (flat8.h): the same
-// operations in the same order per coordinate, so the same bits (tests/core/test_integrate.cpp).
+// operations in the same order per coordinate, so the same bits
+// (tests/core/test_plain_spheres_lanes.cpp).
 // On a sphere bed these kicks were 14 % of a step one sphere at a time (spheres-5k, 1 thread,
 // session 27), most of it the per-sphere scalar loads and stores of five Vec3 arrays.
 #include <cmath>
