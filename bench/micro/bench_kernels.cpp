@@ -1,7 +1,7 @@
 // Google Benchmark microbenchmarks of the engine's kernels (docs/performance.md): the JKR
 // inversion, one contact evaluation through the law, and the stages of World::step on the
-// settled spheres-5k bench scene (neighbour build, contact forces, integration), the sphere
-// offsets on clumps-3's.
+// settled spheres-5k bench scene (neighbour build, contact forces, integration, the plain
+// spheres' half-kicks, the lists' move test), the sphere offsets on clumps-3's.
 // Run: build/bin/bench_micro [--benchmark_filter=...]; threads via OMP_NUM_THREADS.
 #include <benchmark/benchmark.h>
 
@@ -14,6 +14,7 @@
 #include "engine/contact/registry.h"
 #include "engine/core/forces.h"
 #include "engine/core/integrate.h"
+#include "engine/core/moves_lanes.h"
 #include "engine/core/neighbours.h"
 
 using namespace spreadlab;
@@ -135,6 +136,61 @@ void BM_SphereOffsets(benchmark::State& st) {
                                                 benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_SphereOffsets)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+// The plain spheres' two half-kicks on spheres-5k's bed (its forces not recomputed, as
+// BM_Integrate); argument 8: eight spheres at a time in AVX-512 lanes where the CPU has them
+// (first/second_half_plain_sphere_oct, as World::step on a sphere bed), 0: four at a time one
+// sphere after another (first/second_half_plain_spheres). The same bits.
+void BM_PlainSphereKicks(benchmark::State& st) {
+  World& w = *scene5k().world;
+  const Model& m = w.model();
+  State& s = w.state();
+  const size_t nc = s.n_clumps();
+  const bool octs = st.range(0) == 8;
+  long bad = -1;
+  for (auto _ : st) {
+    for (size_t c = 0; c < nc; c += 8) {
+      if (octs && c + 8 <= nc && first_half_plain_sphere_oct(m, s, c)) continue;
+      for (size_t q = c; q < std::min(c + 8, nc); q += 4) first_half_plain_spheres(m, s, q, std::min(q + 4, nc));
+    }
+    for (size_t c = 0; c < nc; c += 8) {
+      if (octs && c + 8 <= nc && second_half_plain_sphere_oct(m, s, c, 1e300, bad)) continue;
+      for (size_t q = c; q < std::min(c + 8, nc); q += 4) second_half_plain_spheres(m, s, q, std::min(q + 4, nc));
+    }
+    benchmark::ClobberMemory();
+  }
+  st.counters["spheres/s"] = benchmark::Counter(static_cast<double>(s.n_spheres()),
+                                                benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_PlainSphereKicks)->Arg(0)->Arg(8)->Unit(benchmark::kMicrosecond);
+
+// World::step's test of the neighbour list's validity (the two largest squared moves since its
+// build) over spheres-5k's spheres; argument 8: eight at a time in AVX-512 lanes (add_moves_oct),
+// 0: one at a time. The same two largest.
+void BM_MoveTest(benchmark::State& st) {
+  World& w = *scene5k().world;
+  const State& s = w.state();
+  const size_t n = s.n_spheres();
+  const double width = w.model().domain.periodic_y ? w.model().domain.width : 0.0;
+  const bool octs = st.range(0) == 8;
+  for (auto _ : st) {
+    LargestTwo moved, unused;
+    MovesLanes lanes;
+    size_t i = 0;
+    if (octs)
+      for (; i + 8 <= n && add_moves_oct(lanes, s, i, width, nullptr); i += 8) {
+      }
+    for (; i < n; ++i) {
+      Vec3 d = s.sphere_pos[i] - s.nb.ref_pos[i];
+      d.y = min_image(d.y, width);
+      moved.add(norm2(d));
+    }
+    lanes.merge_into(moved, unused);
+    benchmark::DoNotOptimize(moved);
+  }
+  st.counters["spheres/s"] = benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_MoveTest)->Arg(0)->Arg(8)->Unit(benchmark::kMicrosecond);
 
 void BM_Step(benchmark::State& st) {
   // a world of its own: the benchmarks above move the spheres without their forces (BM_Integrate)
