@@ -239,6 +239,9 @@ struct NearLanes {
   }
 };
 
+// How many entries ahead the rows' distance tests prefetch their partner's position and radius.
+inline constexpr uint32_t kRowsAhead = 8;
+
 // The rows in AVX2 lanes and in AVX-512 lanes (pair_rows_lanes.inc, one source).
 namespace rows_avx2 {
 namespace lanes = contact::lanes::avx2;

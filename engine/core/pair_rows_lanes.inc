@@ -19,10 +19,16 @@ __attribute__((target(SPREADLAB_ROWS_TARGET))) void pair_rows_lanes(const Model&
   const double range = m.interaction_range;
   near.e.clear();
   near.row_end.clear();
+  const uint32_t q_last = rows.end(i1 - 1);  // the block's entries are rows.begin(i0) .. q_last
   for (size_t i = i0; i < i1; ++i) {
     const double ri = s.sphere_radius[i];
     const Vec3 pi = s.sphere_pos[i];
     for (uint32_t q = rows.begin(i); q < rows.end(i); ++q) {
+      if (q + kRowsAhead < q_last) {  // the partner the test reads kRowsAhead entries on
+        const uint32_t ja = nb.j[rows.at(q + kRowsAhead)];
+        __builtin_prefetch(&s.sphere_pos[ja]);
+        __builtin_prefetch(&s.sphere_radius[ja]);
+      }
       Entry e;
       if (!far_entry(s, i, rows.at(q), pi, ri, range, width, false, nb, changes, e)) {
         near.e.push_back(e);
