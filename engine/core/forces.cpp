@@ -239,7 +239,9 @@ struct NearLanes {
   }
 };
 
-// How many entries ahead the rows' distance tests prefetch their partner's position and radius.
+// How many entries ahead the rows' distance tests prefetch their partner's position and radius
+// (in the paper's full case, 64k spheres, half of the rows' time was the tests waiting on these
+// loads; 8 and 16 ahead measured the same: docs/performance.md, session 27).
 inline constexpr uint32_t kRowsAhead = 8;
 
 // The rows in AVX2 lanes and in AVX-512 lanes (pair_rows_lanes.inc, one source).
