@@ -58,7 +58,6 @@ SPREADLAB_FLAT8 Flat repeated(const Vec3& g) {
   return {V8{g.x, g.y, g.z, g.x, g.y, g.z, g.x, g.y}, V8{g.z, g.x, g.y, g.z, g.x, g.y, g.z, g.x},
           V8{g.y, g.z, g.x, g.y, g.z, g.x, g.y, g.z}};
 }
-SPREADLAB_FLAT8 V8 bcast(double x) { return V8{x, x, x, x, x, x, x, x}; }
 
 // the x, y and z of the eight spheres, one lane per sphere
 SPREADLAB_FLAT8 contact::lanes::X3<V8> sphere_major(const Flat& f) {

@@ -15,7 +15,7 @@ namespace spreadlab {
 
 namespace {
 
-using flat8::bcast;
+using contact::lanes::avx512::bcast;  // (kernels_lanes.h's, for the same target)
 using flat8::Flat;
 using flat8::V8;
 
@@ -48,7 +48,7 @@ __attribute__((target(SPREADLAB_TARGET_AVX512), always_inline)) inline void plai
   const Flat f = flat8::load(&s.sphere_force[i]), t = flat8::load(&s.sphere_torque[i]);
   for (int k = 0; k < 3; ++k) {
     F.v[k] = g.v[k] * mass.v[k] + f.v[k];
-    T.v[k] = bcast(0.0) + t.v[k];
+    T.v[k] = bcast<V8>(0.0) + t.v[k];
   }
 }
 
@@ -75,13 +75,13 @@ __attribute__((target(SPREADLAB_TARGET_AVX512), flatten)) static bool first_half
       p.v[k] = below ? p.v[k] + width : (above ? p.v[k] - width : p.v[k]);
     }
     w.v[k] = L.v[k] * ii.v[k];    // first_half_clump's sphere branch
-    sp.v[k] = p.v[k] + bcast(0.0);  // spheres_clump's lone branch: pos + (+0)
+    sp.v[k] = p.v[k] + bcast<V8>(0.0);  // spheres_clump's lone branch: pos + (+0)
   }
   flat8::store(&s.vel[c], vel);
   flat8::store(&s.angmom[c], L);
   flat8::store(&s.pos[c], p);
   flat8::store(&s.omega[c], w);
-  flat8::store(&s.sphere_offset[i], Flat{{bcast(0.0), bcast(0.0), bcast(0.0)}});
+  flat8::store(&s.sphere_offset[i], Flat{{bcast<V8>(0.0), bcast<V8>(0.0), bcast<V8>(0.0)}});
   flat8::store(&s.sphere_pos[i], sp);
   return true;
 }
