@@ -82,8 +82,10 @@ inline bool far_entry(const State& s, size_t i, uint32_t k, const Vec3& pi, doub
   const uint32_t slot = ps.of[k];  // a slot: touching or bonded
   if (dist2 >= (sum + range) * (sum + range) || dist2 <= 0) {
     if (slot) {  // (without a slot it did not touch: its rev_slot is clear already)
-      nb.rev_slot[nb.rev_of[k]] = 0;
-      nb.touching[k] = 0;
+      if (nb.touching[k]) {  // (a bond's slot without a contact: its rev_slot is clear too)
+        nb.rev_slot[nb.rev_of[k]] = 0;
+        nb.touching[k] = 0;
+      }
       ps.of[k] = 0;
       changes.release.push_back(slot);
       if (springs) nb.roll[k] = {};
@@ -123,8 +125,13 @@ inline void near_entry(const Model& m, NeighbourList& nb, const State& s, const 
 __attribute__((always_inline)) inline void apply_entry(NeighbourList& nb, const Entry& e, const EntryResult& r,
                                                        Vec3& Fi, Vec3& Ti, RowSlotChanges& changes) {
   PairSlots& ps = nb.slots;
-  nb.touching[e.k] = r.act ? 1 : 0;
-  nb.rev_slot[nb.rev_of[e.k]] = r.act ? e.slot : 0;  // a new contact's: once it has a slot
+  // the gather's index changes only where the entry begins or stops touching (between steps it
+  // holds touching ? slot : 0, NeighbourList::rev_slot): a write for every near entry was a
+  // store to a line of the partner's part of the transposed index, one cache line per contact
+  if (nb.touching[e.k] != static_cast<uint8_t>(r.act)) {
+    nb.touching[e.k] = r.act ? 1 : 0;
+    nb.rev_slot[nb.rev_of[e.k]] = r.act ? e.slot : 0;  // a new contact's: once it has a slot
+  }
   if (r.act) {
     Fi += r.F;
     Ti += r.torque_i;

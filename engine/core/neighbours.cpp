@@ -162,6 +162,14 @@ void for_candidates(const Grid& g, const State& s, double extra, double width, s
 
 }  // namespace
 
+void refill_rev_slot(NeighbourList& nb) {
+  const size_t m = nb.j.size();
+  nb.rev_slot.assign(m, 0u);
+  if (nb.touching.size() != m || nb.slots.of.size() != m || nb.rev_of.size() != m) return;  // (being built)
+  for (size_t k = 0; k < m; ++k)
+    if (nb.touching[k]) nb.rev_slot[nb.rev_of[k]] = nb.slots.of[k];
+}
+
 void build_reverse_index(NeighbourList& nb, size_t n) {
   // entries in increasing k for every sphere: a fixed gather order
   const size_t m = nb.j.size();
@@ -178,6 +186,7 @@ void build_reverse_index(NeighbourList& nb, size_t n) {
       nb.rev_k[q] = k;
       nb.rev_of[k] = q;
     }
+  refill_rev_slot(nb);
 }
 
 bool update_neighbours(const Model& model, State& s, bool force_rebuild) {

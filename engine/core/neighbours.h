@@ -32,11 +32,12 @@ struct NeighbourList {
   // rev_of[k] is entry k's place there (rev_k[rev_of[k]] == k); written by build_reverse_index
   std::vector<uint32_t> rev_start, rev_k, rev_of;
   // per place q of the transposed index: 1 + the pair slot of entry rev_k[q] where it touches
-  // this step, 0 where it does not: scratch of the force stage (the rows write it for every
-  // entry that is near or holds a slot, for the new contacts once their slots are handed out;
-  // the gather reads it in sequence instead of looking up each entry's touching flag and then
-  // its slot). Where it is not 0 the entry holds that slot, so an entry without one needs no
-  // write; whatever renumbers or restores the slots clears it (build_reverse_index, prepare)
+  // this step, 0 where it does not (the force stage: the rows write the entries that begin or
+  // stop touching, the hand-out the new contacts' slots; the gather reads it in sequence
+  // instead of looking up each entry's touching flag and then its slot). Between steps it is
+  // touching ? 1 + slot : 0 for every entry, so the rows need not write the others; whatever
+  // renumbers or restores the slots or flags refills it (refill_rev_slot: build_reverse_index,
+  // prepare)
   std::vector<uint32_t> rev_slot;
   std::vector<Vec3> ref_pos;         // m, sphere positions at the last build
   // per sphere, the walls it may touch before the next build (walls.h walls_near bits): at the
@@ -90,8 +91,12 @@ inline bool list_may_miss_pairs(const LargestTwo& moved, double skin) {
 // rebuilt.
 bool update_neighbours(const Model& model, State& state, bool force_rebuild = false);
 
-// Rebuilds the transposed index (rev_start, rev_k, rev_of; rev_slot sized, clear) of a list with n spheres from its start and j.
+// Rebuilds the transposed index (rev_start, rev_k, rev_of; rev_slot by refill_rev_slot) of a
+// list with n spheres from its start and j.
 void build_reverse_index(NeighbourList& nb, size_t n);
+// rev_slot from the entries' touching flags and slots (all clear where their sizes are not the
+// list's yet): what the force stage keeps between steps, it writes only the entries that change.
+void refill_rev_slot(NeighbourList& nb);
 
 // Minimum-image y difference for a periodic domain of width w (w <= 0: not periodic):
 // dy - w * nearbyint(dy / w). The pair loops call it for every list entry, where |dy| is almost

@@ -77,8 +77,8 @@ void World::prepare() {
   ps.hist = slot_hist;
   ps.f.resize(slot_hist.size());
   ps.tj.resize(slot_hist.size());
-  std::fill(state_.nb.rev_slot.begin(), state_.nb.rev_slot.end(), 0u);  // the new contacts' slots are gone
   state_.nb.touching = touching;
+  refill_rev_slot(state_.nb);  // the new contacts' slots are gone, the old flags back
   state_.walls = walls;
   state_.nb.roll = roll;
   size_clump_loads(model_, state_);

@@ -168,8 +168,9 @@ namespace {
 // The gather's view of the touching pairs (NeighbourList::rev_slot, per place of the transposed
 // index): after every step, 1 + the slot of each touching entry and 0 for every other, through
 // new contacts (slots handed out after the rows), contacts that let go, list rebuilds and a
-// prepare (which restores the slots) in mid-run. Fails
-// without the hand-out's fix-up or the prepare's clearing (checked).
+// prepare (which restores the slots) in mid-run. Fails without the hand-out's fix-up, the
+// rebuild's refill or the prepare's (the rows write only the entries that begin or stop
+// touching; each checked).
 TEST(Forces, TheGathersSlotIndexHoldsExactlyTheTouchingEntries) {
   auto w = test::small_packing(test::threaded_spec(11));  // settling: contacts made and lost
   const NeighbourList& nb = w->state().nb;
