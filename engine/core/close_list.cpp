@@ -58,7 +58,7 @@ void build_close_list(const Model& m, const State& s, CloseList& c) {
       if (life > kCloseLongLife) c.fraction = std::max(kCloseFractionMin, 0.5 * c.fraction);
       c.last_life = life;
     }
-    c.skin = c.fraction * m.stepping.skin;
+    c.skin = c.fraction * s.nb.skin;  // (the list's own: its build's, skin_tuner.h)
     c.start.assign(n + 1, 0);
     c.offset.resize(n);
     c.valid = false;

@@ -364,7 +364,7 @@ __attribute__((noinline)) void gather_spheres(const Model& m, State& s, size_t i
   // moved a skin since the build, every wall for all when the list does not say
   const bool marked = nb.near_walls.size() == s.n_spheres();
   const bool blade_moved = std::abs(s.blade.x_front - nb.blade_x_at_build) +
-                               std::abs(s.blade.z_edge - nb.blade_z_at_build) >= m.stepping.skin;
+                               std::abs(s.blade.z_edge - nb.blade_z_at_build) >= nb.skin;
   const uint8_t all = marked ? (blade_moved ? kNearBlade : 0) : kNearAny;
   const uint32_t* const rev_slot = nb.rev_slot.data();
   const Vec3 *const slot_f = nb.slots.f.data(), *const slot_tj = nb.slots.tj.data();

@@ -70,6 +70,9 @@ struct Stepping {
   double dt = 1e-8;          // s
   Vec3 gravity{0, 0, -9.81}; // m/s^2
   double skin = 0;           // m, Verlet skin (0 = choose 0.4 x smallest radius)
+  // Tune the skin as the run goes, by the measured cost per step, within [skin / 8, 4 skin]
+  // (engine/core/skin_tuner.h): the same bits either way; false = `skin` throughout.
+  bool skin_tune = false;
   double max_speed = 8.0;    // m/s, a clump faster than this is a blow-up (default 100 U)
   // World::step runs systems with fewer spheres on one thread (a barrier then costs more than
   // the work); results are the same either way. 0 = always use the OpenMP threads.

@@ -189,12 +189,12 @@ void build_reverse_index(NeighbourList& nb, size_t n) {
   refill_rev_slot(nb);
 }
 
-bool update_neighbours(const Model& model, State& s, bool force_rebuild) {
+bool update_neighbours(const Model& model, State& s, bool force_rebuild, double skin) {
   NeighbourList& nb = s.nb;
   const size_t n = s.n_spheres();
-  const double skin = model.stepping.skin;
+  if (skin <= 0) skin = model.stepping.skin;
   const double width = model.domain.periodic_y ? model.domain.width : 0.0;
-  if (!force_rebuild && nb.valid && nb.ref_pos.size() == n) {
+  if (!force_rebuild && nb.valid && nb.ref_pos.size() == n && nb.skin > 0) {
     LargestTwo moved;
 #pragma omp parallel for reduction(largest_two : moved) schedule(static)
     for (size_t i = 0; i < n; ++i) {
@@ -202,7 +202,7 @@ bool update_neighbours(const Model& model, State& s, bool force_rebuild) {
       d.y = min_image(d.y, width);
       moved.add(norm2(d));
     }
-    if (!list_may_miss_pairs(moved, skin)) return false;
+    if (!list_may_miss_pairs(moved, nb.skin)) return false;
   }
 
   double rmax = 0;
@@ -273,6 +273,7 @@ bool update_neighbours(const Model& model, State& s, bool force_rebuild) {
   nb.roll = std::move(roll);
   build_reverse_index(nb, n);
   nb.ref_pos = s.sphere_pos;
+  nb.skin = skin;
   nb.near_walls.resize(n);
   nb.blade_x_at_build = s.blade.x_front;
   nb.blade_z_at_build = s.blade.z_edge;

@@ -40,6 +40,10 @@ struct NeighbourList {
   // prepare)
   std::vector<uint32_t> rev_slot;
   std::vector<Vec3> ref_pos;         // m, sphere positions at the last build
+  // m, the skin of the last build (update_neighbours: the model's, or World's tuned one,
+  // skin_tuner.h); 0 = not known (a list read from a file, which does not hold it: the next
+  // check rebuilds it, which changes no bit)
+  double skin = 0;
   // per sphere, the walls it may touch before the next build (walls.h walls_near bits): at the
   // build, the base and planes within its reach + the skin (no sphere moves the skin before the
   // next build), the blade within its reach + twice the skin (the gather looks at the blade for
@@ -87,9 +91,9 @@ inline bool list_may_miss_pairs(const LargestTwo& moved, double skin) {
   return std::sqrt(moved.first) + std::sqrt(moved.second) >= skin;
 }
 
-// Rebuilds the list if needed (first call, or list_may_miss_pairs). Returns true when it
-// rebuilt.
-bool update_neighbours(const Model& model, State& state, bool force_rebuild = false);
+// Rebuilds the list if needed (first call, or list_may_miss_pairs with the list's own skin),
+// with `skin` (m; 0 = the model's, Stepping::skin). Returns true when it rebuilt.
+bool update_neighbours(const Model& model, State& state, bool force_rebuild = false, double skin = 0);
 
 // Rebuilds the transposed index (rev_start, rev_k, rev_of; rev_slot by refill_rev_slot) of a
 // list with n spheres from its start and j.

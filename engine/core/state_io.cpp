@@ -11,7 +11,7 @@ namespace spreadlab {
 
 namespace {
 constexpr char kMagic[8] = {'S', 'P', 'L', 'S', 'T', 'A', 'T', 'E'};
-constexpr uint32_t kVersion = 7;  // 2: no per-entry torque on i (nb.ti); 3: wall keys,
+constexpr uint32_t kVersion = 8;  // 2: no per-entry torque on i (nb.ti); 3: wall keys,
                                   // histories and rolling springs in separate arrays, the
                                   // springs only where the law has a rolling model; 4: wall
                                   // slots only for the spheres that touch a wall (WallSlots);
@@ -27,7 +27,9 @@ constexpr uint32_t kVersion = 7;  // 2: no per-entry torque on i (nb.ti); 3: wal
                                   // (nb.tj of versions 1-7; from 5 only with a rolling model;
                                   // now kept only in the pair slots) is
                                   // written empty and read past: the force stage recomputes
-                                  // the torques before it reads them (World::prepare)
+                                  // the torques before it reads them (World::prepare);
+                                  // 8: the list's skin (nb.skin; files of 1-7 read it as 0,
+                                  // not known, so the list is rebuilt at its first check)
 
 // A contact history and a wall slot as versions 1 and 2 stored them (56 and 64 bytes)
 struct HistoryV2 {
@@ -177,6 +179,7 @@ void write_state(const State& s, std::string& out) {
   put(out, s.blade);
   put(out, s.nb.builds);
   put<uint8_t>(out, s.nb.valid ? 1 : 0);
+  put(out, s.nb.skin);
   each_array([&](const auto& v) { put_vec(out, v); }, s);
   put(out, fnv64(out.data() + begin, out.size() - begin));
 }
@@ -200,6 +203,8 @@ void read_state(const std::string& in, size_t& pos, State& s, const std::string&
   uint8_t valid = 0;
   get(in, pos, valid, origin);
   s.nb.valid = valid != 0;
+  s.nb.skin = 0;
+  if (version >= 8) get(in, pos, s.nb.skin, origin);
   try {
     each_array([&](auto& v) { get_vec(in, pos, v, origin); }, s, version);
   } catch (const std::length_error&) {

@@ -54,10 +54,13 @@ int World::add_clump(int type, const Vec3& pos, const Quat& q, const Vec3& vel, 
 
 void World::prepare() {
   close_ = CloseList{};  // (a loaded list may count its builds from anywhere)
+  start_skin_tuner();
   update_spheres(model_, state_);
-  // a list kept from another World (another model: its walls, reach, skin) does not say which
-  // walls are near: every sphere looks at every wall until the next build
-  if (!update_neighbours(model_, state_, !state_.nb.valid || state_.nb.start.size() != state_.n_spheres() + 1))
+  // a list kept from another World (another model: its walls, reach) does not say which walls
+  // are near: every sphere looks at every wall until the next build (its own skin it keeps:
+  // NeighbourList::skin)
+  if (!update_neighbours(model_, state_, !state_.nb.valid || state_.nb.start.size() != state_.n_spheres() + 1,
+                         model_.stepping.skin_tune ? skin_tuner_.skin() : 0))
     state_.nb.near_walls.clear();
   // forces of the current state for the first half-kick, without advancing the contact history
   // (tangential springs, bonds): the next step's compute_contacts does that, once
@@ -86,8 +89,18 @@ void World::prepare() {
   ready_ = true;
 }
 
+void World::start_skin_tuner() {
+  const double skin = model_.stepping.skin;
+  if (model_.stepping.skin_tune && !skin_tuner_.started()) skin_tuner_.start(skin, skin / 8, 4 * skin);
+}
+
+double World::skin_for_build() {
+  return model_.stepping.skin_tune ? skin_tuner_.at_build() : model_.stepping.skin;
+}
+
 void World::set_ready() {
   close_ = CloseList{};
+  start_skin_tuner();
   state_.nb.near_walls.clear();  // as in prepare: perhaps another model's
   refresh_clump_contact(model_, state_);
   size_clump_loads(model_, state_);
@@ -109,6 +122,7 @@ void World::step() {
   if (!ready_) prepare();
   const Model& m = model_;
   State& s = state_;
+  const double t_step = m.stepping.skin_tune ? loop_clock() : 0;  // s (the skin's tuner)
   move_geometry(m, s);  // the blade only; the first half-kick does not read it
   const size_t nc = s.n_clumps(), ns = s.n_spheres();
   const bool par = ns >= static_cast<size_t>(std::max(0, m.stepping.parallel_min_spheres));
@@ -167,10 +181,12 @@ void World::step() {
     moved_lanes.merge_into(moved, moved_close);
     splits_.first_half.add_time(t, loop_clock() - t0);
   }
-  if (!check_moves || list_may_miss_pairs(moved, m.stepping.skin)) update_neighbours(m, s, true);
+  // (a list whose skin is not known, read from an older file, is rebuilt: list_may_miss_pairs
+  // with a skin of 0)
+  if (!check_moves || list_may_miss_pairs(moved, nb.skin)) update_neighbours(m, s, true, skin_for_build());
   if (!check_close || !close_list_fits(close_, nb, ns)) {
     close_.valid = false;  // another list (rebuilt, resized) or none yet
-  } else if (close_list_moved_out(close_, m.stepping.skin, moved_close)) {
+  } else if (close_list_moved_out(close_, nb.skin, moved_close)) {
     close_.valid = false;
     close_.moved_out = true;
   }
@@ -212,6 +228,7 @@ void World::step() {
   s.walls.apply_pending();  // (compute_contacts left it to the end of the region)
   s.time += m.stepping.dt;
   ++s.step;
+  if (m.stepping.skin_tune) skin_tuner_.add_step(loop_clock() - t_step);
   if (bad >= 0) check_state(m, s);  // throws BlowUpError naming the clump
 }
 

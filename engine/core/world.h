@@ -10,6 +10,7 @@
 #include "engine/core/close_list.h"
 #include "engine/core/loop_split.h"
 #include "engine/core/model.h"
+#include "engine/core/skin_tuner.h"
 #include "engine/core/state.h"
 
 namespace spreadlab {
@@ -54,6 +55,8 @@ class World {
   void set_contact_lane_width(int width) { model_.stepping.contact_lane_width = width; }
   // The close list the pair rows test (close_list.h; speed only). Tests and the bench read it.
   const CloseList& close_list() const { return close_; }
+  // The skin's tuner (Stepping::skin_tune; speed only). Tests and the bench read it.
+  const SkinTuner& skin_tuner() const { return skin_tuner_; }
 
   // Thread-safe blade commands, applied at the start of the next step.
   void post_blade_gap(double z_edge);   // m, the edge moves there at the blade's lift speed
@@ -61,12 +64,15 @@ class World {
 
  private:
   void apply_commands();
+  void start_skin_tuner();
+  double skin_for_build();  // the skin of a list built now (the tuner's, or the model's)
 
   Model model_;
   State state_;
   bool ready_ = false;
   StepSplits splits_;
   CloseList close_;
+  SkinTuner skin_tuner_;
   struct Command {
     enum Kind { Gap, Speed } kind;
     double value;

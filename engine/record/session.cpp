@@ -266,6 +266,9 @@ nlohmann::json SpreadingSession::finish(double wall_session, int64_t steps_sessi
   s["sphere_steps_per_second"] =
       wall > 0 ? static_cast<double>(st.n_spheres()) * static_cast<double>(steps) / wall : 0.0;
   s["threads"] = omp_get_max_threads();
+  s["list_builds"] = st.nb.builds;
+  s["list_skin_m"] = st.nb.skin;  // the last build's (run.skin_tune: the tuner's)
+  if (m.stepping.skin_tune) s["skin_trials"] = world_->skin_tuner().trials();
   s["state_hash"] = hash_hex(state_hash(st));
   s["commit"] = SPREADLAB_GIT_COMMIT;  // the source the run was built from (git_commit.h)
   s["D"] = c_.D;

@@ -101,6 +101,7 @@ Model build_model(const Scene& s, const Powder& powder) {
   m.stepping.max_speed = s.num("run.max_speed_over_U") * s.num("blade.speed");
   m.stepping.balance_threads = s.flag("run.balance_threads");
   m.stepping.close_list = s.flag("run.close_list");
+  m.stepping.skin_tune = s.flag("run.skin_tune");
   const std::string lanes = s.str("run.contact_lanes");
   m.stepping.contact_lane_width = lanes == "widest" ? 8 : lanes == "avx2" ? 4 : 0;
   double rmin = 1e300;

@@ -28,6 +28,7 @@ struct PackingSpec {
   int contact_lane_width = 8;  // Stepping::contact_lane_width
   bool balance_threads = true;  // Stepping::balance_threads
   bool close_list = true;  // Stepping::close_list
+  bool skin_tune = false;  // Stepping::skin_tune
   bool gravity = true;     // false: none (the clumps keep their velocities until they touch)
   double z0 = 12e-6;       // m, the lowest layer's height (its larger spheres touch the floor)
 };
@@ -72,6 +73,7 @@ inline std::unique_ptr<World> small_packing(const PackingSpec& spec) {
   m.stepping.contact_lane_width = spec.contact_lane_width;
   m.stepping.balance_threads = spec.balance_threads;
   m.stepping.close_list = spec.close_list;
+  m.stepping.skin_tune = spec.skin_tune;
   if (!spec.gravity) m.stepping.gravity = {0, 0, 0};
   auto world = std::make_unique<World>(std::move(m));
   World& w = *world;

@@ -16,6 +16,7 @@
 #include "engine/contact/registry.h"
 #include "engine/core/hash.h"
 #include "engine/core/neighbours.h"
+#include "engine/core/state_io.h"
 #include "engine/core/world.h"
 #include "small_packing.h"
 
@@ -119,6 +120,44 @@ TEST(Neighbours, TheSkinChangesTheRebuildsButNotTheTrajectory) {
       }
     }
   }
+}
+
+// A list is trusted for its own skin (NeighbourList::skin), not the model's: a state whose list
+// was built with a small skin, continued by a World with a larger one (a resume or a cached bed
+// with another run.skin_over_rmin, a speed-only key the caches leave out of their keys; or the
+// skin's tuner), must rebuild before a pair it does not hold can touch. Two balls approach
+// head-on from a gap the small skin leaves out of the list and the large one would not
+// have rebuilt for; written to a state file and read back, as a checkpoint. Without the list's
+// own skin the second World misses the contact and the balls pass through each other (checked).
+TEST(Neighbours, AListIsTrustedForItsOwnSkinNotTheModels) {
+  auto model = [](double skin) {
+    Model m = pair_model(skin);
+    m.domain.periodic_y = false;
+    return m;
+  };
+  const double small = 0.05 * kR, large = 2.0 * kR, gap = 0.5 * kR;  // gap: within the large skin only
+  auto start = [&](World& w) {
+    w.add_clump(1, {50e-6, 30e-6, 50e-6}, {}, {0.05, 0, 0});
+    w.add_clump(1, {50e-6 + 2 * kR + gap, 30e-6, 50e-6}, {}, {-0.05, 0, 0});
+  };
+  World a(model(small));
+  start(a);
+  a.prepare();
+  ASSERT_EQ(a.state().nb.size(), 0u);  // beyond the small skin: not listed
+  std::string data;
+  write_state(a.state(), data);
+  World b(model(large));
+  size_t pos = 0;
+  read_state(data, pos, b.state(), "checkpoint");
+  EXPECT_EQ(b.state().nb.skin, small);
+  b.set_ready();
+  for (int k = 0; k < 4000; ++k) {  // 0.1 m/s closing: the gap in ~2,500 steps
+    a.step();
+    b.step();
+  }
+  // a: they met (centres 2 R less a small overlap or more apart; passing through, 1.7 R)
+  EXPECT_GT(a.state().pos[1].x - a.state().pos[0].x, 1.95 * kR);
+  EXPECT_EQ(state_hash(a.state()), state_hash(b.state()));
 }
 
 // Adding clumps mid-run (pouring, insertion) appends spheres; the contacts of the clumps already

@@ -157,6 +157,8 @@ TEST(StateIo, RoundTripIsBitIdenticalWithWallSlotsInUse) {
   read_state(data, pos, back, "mem");
   EXPECT_EQ(pos, data.size());
   expect_same(s, back, true);
+  EXPECT_GT(s.nb.skin, 0.0);
+  EXPECT_EQ(back.nb.skin, s.nb.skin);  // the list's skin travels with it (version 8)
 }
 
 class OldVersion : public ::testing::TestWithParam<uint32_t> {};
@@ -169,13 +171,17 @@ TEST_P(OldVersion, FileReadsIntoTheSameState) {
   read_state(data, pos, back, "old.state");
   EXPECT_EQ(pos, data.size());
   expect_same(w->state(), back, false);
+  EXPECT_EQ(back.nb.skin, 0.0);  // not in files before version 8: not known
   // and it steps on exactly as the original does
   World again(w->model());
   again.state() = back;
   again.set_ready();
+  const int64_t builds = back.nb.builds;
   w->run(200);
   again.run(200);
   EXPECT_EQ(state_hash(w->state()), state_hash(again.state()));
+  EXPECT_GT(again.state().nb.builds, builds);  // a list of unknown skin is rebuilt at once
+  EXPECT_EQ(again.state().nb.skin, again.model().stepping.skin);
 }
 
 INSTANTIATE_TEST_SUITE_P(StateIo, OldVersion, ::testing::Values(2u, 3u, 6u));

@@ -134,9 +134,16 @@ TEST(SceneSchema, NeutralKeysAreLeftOutOfTheHashes) {
   EXPECT_EQ(l.str("run.contact_lanes"), "off");
   EXPECT_EQ(l.hash_of({""}), Scene{}.hash_of({""}));
   EXPECT_THROW(l.set("run.contact_lanes=16"), InputError);  // not one of widest, avx2, off
+  // run.skin_tune: the skin tuned as the run goes (tests/core/test_skin_tuner.cpp)
+  ASSERT_NE(find_key("run.skin_tune"), nullptr);
+  EXPECT_TRUE(find_key("run.skin_tune")->neutral);
+  Scene st;
+  st.set("run.skin_tune=true");
+  EXPECT_TRUE(st.flag("run.skin_tune"));
+  EXPECT_EQ(st.hash_of({""}), Scene{}.hash_of({""}));
   size_t neutral = 0;
   for (const auto& k : schema()) neutral += k.neutral;
-  EXPECT_EQ(neutral, 4u);  // only what a test shows to be neutral (add it here with its test)
+  EXPECT_EQ(neutral, 5u);  // only what a test shows to be neutral (add it here with its test)
 }
 
 // run.contact_lanes reaches the model as the widest lanes the contacts may take.
