@@ -22,17 +22,27 @@ double SkinTuner::at_build() {
   in_life_ = true;
   if (steps_ >= trial_steps_) {
     const double cost = seconds_ / static_cast<double>(steps_);
-    if (last_cost_ >= 0 && !(cost < last_cost_)) direction_ = -direction_;  // worse: back
-    last_cost_ = cost;
+    seconds_ = 0;
+    steps_ = 0;
+    ++trials_;
+    if (hold_ > 0) {  // staying at the better skin: its latest cost is the one to beat
+      last_cost_ = cost;
+      if (--hold_ > 0) return skin_;
+      // the hold is over: on to the skin on its other side
+    } else if (last_cost_ >= 0 && !(cost < last_cost_)) {  // worse: back to the skin before, and stay
+      direction_ = -direction_;
+      hold_ = kSkinHoldTrials;
+      skin_ = std::clamp(direction_ < 0 ? skin_ / kSkinFactor : skin_ * kSkinFactor, lo_, hi_);
+      return skin_;
+    } else {
+      last_cost_ = cost;
+    }
     double next = direction_ < 0 ? skin_ / kSkinFactor : skin_ * kSkinFactor;
     if (next < lo_ || next > hi_) {  // a bound: turn round
       direction_ = -direction_;
       next = direction_ < 0 ? skin_ / kSkinFactor : skin_ * kSkinFactor;
     }
     skin_ = std::clamp(next, lo_, hi_);
-    seconds_ = 0;
-    steps_ = 0;
-    ++trials_;
   }
   return skin_;
 }

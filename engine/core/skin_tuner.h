@@ -12,8 +12,10 @@
 // How: the skin is chosen at each list build. A trial holds one skin over whole list lives, at
 // least kSkinTrialSteps steps and one life; its cost is its steps' wall time over their count
 // (each life's rebuild included). After a trial the skin moves by kSkinFactor: on in the same
-// direction if the cost fell, back the other way if not (a hill climb that, once near the best
-// skin, steps between its neighbours). Within [lo, hi]; a bound reached turns it round.
+// direction if the cost fell; if not, back to the skin before, the better one, which it then
+// holds for kSkinHoldTrials trials before it tries the next skin on the other side (so that near
+// the best skin most of the run is spent at it, not on detours to its neighbours; a change of
+// the run's phase is found at the next try). Within [lo, hi]; a bound reached turns it round.
 #pragma once
 #include <cstdint>
 
@@ -21,6 +23,7 @@ namespace spreadlab {
 
 inline constexpr int64_t kSkinTrialSteps = 2000;
 inline constexpr double kSkinFactor = 1.25;
+inline constexpr int kSkinHoldTrials = 6;
 
 class SkinTuner {
  public:
@@ -47,6 +50,7 @@ class SkinTuner {
   int64_t life_steps_ = 0;
   bool in_life_ = false;         // a build has happened (a life is being measured)
   int64_t trials_ = 0;
+  int hold_ = 0;                 // trials left to stay at the skin it went back to
 };
 
 }  // namespace spreadlab

@@ -74,6 +74,16 @@ TEST(SkinTuner, NothingMovesBeforeATrialIsComplete) {
   t.add_step(1e-3);
   EXPECT_DOUBLE_EQ(t.at_build(), 1e-6 / kSkinFactor);  // the first move is down
   EXPECT_EQ(t.trials(), 1);
+  // dearer there: back to 1e-6, held for kSkinHoldTrials trials, then the other side is tried
+  for (int k = 0; k < 1000; ++k) t.add_step(2e-3);
+  EXPECT_DOUBLE_EQ(t.at_build(), 1e-6);
+  for (int trial = 1; trial < kSkinHoldTrials; ++trial) {
+    for (int k = 0; k < 1000; ++k) t.add_step(1e-3);
+    EXPECT_DOUBLE_EQ(t.at_build(), 1e-6) << "held, trial " << trial;
+  }
+  for (int k = 0; k < 1000; ++k) t.add_step(1e-3);
+  EXPECT_DOUBLE_EQ(t.at_build(), 1e-6 * kSkinFactor);
+  EXPECT_EQ(t.trials(), 2 + kSkinHoldTrials);
 }
 
 // In a World: a settling packing with the tuner on follows the trajectory of the fixed skin bit
