@@ -16,6 +16,8 @@
 // holds for kSkinHoldTrials trials before it tries the next skin on the other side (so that near
 // the best skin most of the run is spent at it, not on detours to its neighbours; a change of
 // the run's phase is found at the next try). Within [lo, hi]; a bound reached turns it round.
+// It is World's scratch, not in state files: a resumed run climbs again from the model's skin
+// (the list read with the state keeps the skin it was built with, NeighbourList::skin).
 #pragma once
 #include <cstdint>
 
