@@ -165,7 +165,8 @@ void for_candidates(const Grid& g, const State& s, double extra, double width, s
 void refill_rev_slot(NeighbourList& nb) {
   const size_t m = nb.j.size();
   nb.rev_slot.assign(m, 0u);
-  if (nb.touching.size() != m || nb.slots.of.size() != m || nb.rev_of.size() != m) return;  // (being built)
+  // flags or slots not yet sized to the list: none touches
+  if (nb.touching.size() != m || nb.slots.of.size() != m || nb.rev_of.size() != m) return;
   for (size_t k = 0; k < m; ++k)
     if (nb.touching[k]) nb.rev_slot[nb.rev_of[k]] = nb.slots.of[k];
 }
@@ -178,7 +179,6 @@ void build_reverse_index(NeighbourList& nb, size_t n) {
   for (size_t i = 0; i < n; ++i) nb.rev_start[i + 1] += nb.rev_start[i];
   nb.rev_k.resize(m);
   nb.rev_of.resize(m);
-  nb.rev_slot.assign(m, 0u);
   std::vector<uint32_t> fill(nb.rev_start.begin(), nb.rev_start.end() - 1);
   for (size_t i = 0; i < n; ++i)
     for (uint32_t k = nb.start[i]; k < nb.start[i + 1]; ++k) {
@@ -186,7 +186,7 @@ void build_reverse_index(NeighbourList& nb, size_t n) {
       nb.rev_k[q] = k;
       nb.rev_of[k] = q;
     }
-  refill_rev_slot(nb);
+  refill_rev_slot(nb);  // (sizes rev_slot)
 }
 
 bool update_neighbours(const Model& model, State& s, bool force_rebuild, double skin) {

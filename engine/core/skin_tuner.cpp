@@ -4,6 +4,8 @@
 
 namespace spreadlab {
 
+double SkinTuner::stepped() const { return direction_ < 0 ? skin_ / kSkinFactor : skin_ * kSkinFactor; }
+
 void SkinTuner::start(double skin, double lo, double hi, int64_t trial_steps) {
   *this = SkinTuner{};
   lo_ = lo;
@@ -32,15 +34,15 @@ double SkinTuner::at_build() {
     } else if (last_cost_ >= 0 && !(cost < last_cost_)) {  // worse: back to the skin before, and stay
       direction_ = -direction_;
       hold_ = kSkinHoldTrials;
-      skin_ = std::clamp(direction_ < 0 ? skin_ / kSkinFactor : skin_ * kSkinFactor, lo_, hi_);
+      skin_ = std::clamp(stepped(), lo_, hi_);
       return skin_;
     } else {
       last_cost_ = cost;
     }
-    double next = direction_ < 0 ? skin_ / kSkinFactor : skin_ * kSkinFactor;
+    double next = stepped();
     if (next < lo_ || next > hi_) {  // a bound: turn round
       direction_ = -direction_;
-      next = direction_ < 0 ? skin_ / kSkinFactor : skin_ * kSkinFactor;
+      next = stepped();
     }
     skin_ = std::clamp(next, lo_, hi_);
   }

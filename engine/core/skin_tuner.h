@@ -42,6 +42,7 @@ class SkinTuner {
   int64_t trials() const { return trials_; }  // trials completed (each moved the skin)
 
  private:
+  double stepped() const;  // the skin one factor on in direction_
   double skin_ = 0, lo_ = 0, hi_ = 0;
   int64_t trial_steps_ = kSkinTrialSteps;
   int direction_ = -1;           // the next move: -1 down, +1 up
