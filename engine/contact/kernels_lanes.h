@@ -61,7 +61,7 @@ struct PairLanesIn {
   X3<V> vel_i, omega_i, off_i;  // the clumps' velocity (m/s), angular velocity (rad/s), and the
   X3<V> vel_j, omega_j, off_j;  //   sphere's offset from its clump's centre (m)
   V mass_i, mass_j;             // kg, the clumps' masses
-  V Estar, Gstar, beta, mu, gamma, jkr_c, jkr_k;  // the pair's parameters (PairParams)
+  V Estar, Gstar, beta, mu, gamma, jkr_c, jkr_k, jkr_break3;  // the pair's parameters (PairParams)
   X3<V> tangential;             // m, History::tangential
   V aux;                        // m^1/2, History::aux (the float, widened)
   MaskOf<V> ok;                 // lanes the caller found eligible so far: bonded, params derived

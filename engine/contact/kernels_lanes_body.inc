@@ -104,7 +104,12 @@ SPREADLAB_LANES void jkr_visco_mindlin(const PairLanesIn<V>& in, PairLanesOut<V>
   const X3<V> n = mul(in.d, 1.0 / dist);
   const V sum = in.ri + in.rj;
   const V overlap = sum - dist;
-  ok &= overlap >= 0;  // at negative overlap a bond may break (critical_overlap): the scalar path
+  const V Rstar = in.ri * in.rj / sum;
+  // A stretched bond (overlap < 0) is taken where it clearly holds: overlap^3 >= (1 - 1e-6)
+  // d_c^3, d_c = critical_overlap(R*) = C R*^(1/3) and jkr_break3 = C^3 (the margin is far
+  // beyond either side's rounding, ~1e-14); nearer its break the scalar path decides, as it
+  // does for every lane with jkr_break3 not derived (0)
+  ok &= (overlap >= 0) | (overlap * overlap * overlap >= (1.0 - 1e-6) * in.jkr_break3 * Rstar);
   const X3<V> li = mul(n, -(in.ri - 0.5 * overlap));
   const X3<V> lj = mul(n, in.rj - 0.5 * overlap);
   const X3<V> vi = add(in.vel_i, cross(in.omega_i, add(in.off_i, li)));
@@ -112,7 +117,6 @@ SPREADLAB_LANES void jkr_visco_mindlin(const PairLanesIn<V>& in, PairLanesOut<V>
   const X3<V> vr = sub(vi, vj);
   const V vn = dot(vr, n);
   const X3<V> vt = sub(vr, mul(n, vn));
-  const V Rstar = in.ri * in.rj / sum;
   const V mstar = in.mass_i * in.mass_j / (in.mass_i + in.mass_j);
   // JKR (kernels.h jkr_normal_inline, bonded, overlap >= 0)
   const V inv_R = 1.0 / Rstar;
@@ -192,6 +196,7 @@ SPREADLAB_LANES void run_groups(Src& src) {
     in.gamma = gather<V>([&](int l) { return src.params(l).gamma; });
     in.jkr_c = gather<V>([&](int l) { return src.params(l).jkr_c; });
     in.jkr_k = gather<V>([&](int l) { return src.params(l).jkr_k; });
+    in.jkr_break3 = gather<V>([&](int l) { return src.params(l).jkr_break3; });
     in.tangential = gather3<V>([&](int l) { return src.hist(l).tangential; });
     in.aux = gather<V>([&](int l) { return static_cast<double>(src.hist(l).aux); });
     M ok{};

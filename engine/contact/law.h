@@ -29,6 +29,9 @@ struct PairParams {
   // Derived once by Model::finalize (0 = not derived; kernels then compute them):
   double jkr_c = 0;    // m^1/2, sqrt(4 pi gamma / E*): d = a^2/R* - jkr_c sqrt(a)
   double jkr_k = 0;    // N/m^1.5, 4 sqrt(pi gamma E*): F = 4 E* a^3/(3 R*) - jkr_k a^1.5
+  // m^2, critical_overlap(R*)^3 / R*, the same for every R* (d_c = C R*^(1/3), jkr.h): the
+  // contact lanes' test that a stretched bond (overlap < 0) holds, without a cube root
+  double jkr_break3 = 0;
 };
 
 // Geometry and kinematics of one contact, filled by the force stage.

@@ -27,6 +27,8 @@ contact::PairParams make_pair_params(const Material& a, const Material& b) {
   if (p.gamma > 0) {
     p.jkr_c = contact::jkr::c_coeff(p.gamma, p.Estar);
     p.jkr_k = 4.0 * std::sqrt(std::numbers::pi * p.gamma * p.Estar);
+    const double c1 = contact::jkr::critical_overlap(1.0, p.gamma, p.Estar);  // m, at R* = 1 m
+    p.jkr_break3 = c1 * c1 * c1;
   }
   return p;
 }

@@ -93,14 +93,15 @@ void run_lanes(int width, const Case* c, const contact::PairParams& p, double dt
   else run_lanes4(src);
 }
 
-// Random bonded contacts (overlaps from -2 to 40 nm, some at exactly 0), velocities and spins
+// Random bonded contacts (overlaps from 1.3 times the critical overlap, where the bond breaks,
+// to 40 nm, some at exactly 0 and some within 1e-7 of the critical one), velocities and spins
 // from rest to 1 m/s (so that Newton takes from 0 to many steps after its warm start), offsets
 // of multi-sphere clumps, tangential springs from clear to far past the Coulomb limit
 // (sliding), warm starts from the last step's root and from poor guesses, and unbonded lanes,
 // in groups of `width` lanes. Every lane the kernel takes must give pair_geom + evaluate_fast's
 // force, torques on i and on j (forces.cpp near_entry's), spring and float root bit for bit;
-// the lanes it declines must be those the scalar path handles differently (negative overlap,
-// no warm start, no bond).
+// the lanes it declines must be those the scalar path handles differently (a stretched bond at
+// or near its break, no warm start, no bond), and it must take the stretched bonds that hold.
 void check_lanes_against_the_scalar_law(int width) {
   Material mat;
   mat.gamma = 1.4e-3;
@@ -117,7 +118,8 @@ void check_lanes_against_the_scalar_law(int width) {
   const double dt = 1e-8;
   std::mt19937_64 rng(17);
   auto uni = [&]() { return static_cast<double>(rng() >> 11) * 0x1.0p-53 - 0.5; };  // [-0.5, 0.5)
-  int taken = 0, declined = 0, slid = 0, newton_long = 0;
+  ASSERT_LT(p.jkr_break3, 0);
+  int taken = 0, declined = 0, slid = 0, newton_long = 0, stretched = 0, broken = 0;
   const int groups = 80000 / width;  // 80,000 contacts at either width
   for (int group = 0; group < groups; ++group) {
     Case c[8];
@@ -126,7 +128,12 @@ void check_lanes_against_the_scalar_law(int width) {
       k.a.radius = 10e-6 + 12e-6 * (uni() + 0.5);
       k.b.radius = 10e-6 + 12e-6 * (uni() + 0.5);
       const int kind = static_cast<int>(rng() % 16);
-      const double overlap = kind == 0 ? -2e-9 * (uni() + 0.5) : kind == 1 ? 0.0 : 4e-8 * (uni() + 0.5);
+      const double Rstar = k.a.radius * k.b.radius / (k.a.radius + k.b.radius);
+      const double dc = contact::jkr::critical_overlap(Rstar, p.gamma, p.Estar);  // < 0
+      const double overlap = kind == 0    ? 1.3 * dc * (uni() + 0.5)
+                             : kind == 9  ? dc * (1 + 1e-7 * uni())  // at the break, either side
+                             : kind == 1  ? 0.0
+                                          : 4e-8 * (uni() + 0.5);
       const Vec3 dir{uni(), uni(), uni() + 0.7};
       const Vec3 n = (1.0 / norm(dir)) * dir;
       k.d = (k.a.radius + k.b.radius - overlap) * n;
@@ -166,11 +173,15 @@ void check_lanes_against_the_scalar_law(int width) {
         const double s0 = k.h.aux, p3 = s0 * s0 * s0, inv_R = 1.0 / g.Rstar;
         const double dg = 4.0 * p3 * inv_R - p.jkr_c, s1 = s0 - (p3 * s0 * inv_R - p.jkr_c * s0 - g.overlap) / dg;
         const bool cold = !(s0 > 0 && dg > 0 && s1 > 0.5 * s0 && s1 < 2.0 * s0);  // jkr.h's warm start rejected
-        const bool other = g.overlap < 0 || !(k.h.bonded & 1u) || cold;
+        const double dc = contact::jkr::critical_overlap(g.Rstar, p.gamma, p.Estar);
+        const bool near_break = g.overlap < 0 && g.overlap <= dc * (1 - 1e-6);  // (1e-6 of the cube: 3.3e-7 of d)
+        broken += g.overlap < dc;
+        const bool other = near_break || !(k.h.bonded & 1u) || cold;
         EXPECT_TRUE(other) << "group " << group << " lane " << l << " declined at overlap " << g.overlap;
         continue;
       }
       ++taken;
+      stretched += g.overlap < 0;
       ASSERT_TRUE(act);
       const Vec3 &Fl = out[l].F, &Tl = out[l].torque_i, &tl = out[l].tangential, &Tjl = out[l].torque_j;
       const Vec3 T = cross(li, F) + M, Tj = cross(lj, -F) - M;
@@ -186,12 +197,14 @@ void check_lanes_against_the_scalar_law(int width) {
       newton_long += std::abs(static_cast<double>(k.h.aux) - out[l].sqrt_a) > 1e-6 * out[l].sqrt_a;
     }
   }
-  std::printf("%d lanes: taken %d, declined %d; sliding %d, far warm starts %d\n", width, taken, declined, slid,
-              newton_long);
+  std::printf("%d lanes: taken %d (stretched bonds %d), declined %d (broken bonds %d); sliding %d, far warm starts %d\n",
+              width, taken, stretched, declined, broken, slid, newton_long);
   EXPECT_GT(taken, 50000);
   EXPECT_GT(declined, 10000);
   EXPECT_GT(slid, 1000);
   EXPECT_GT(newton_long, 1000);
+  EXPECT_GT(stretched, 2000);
+  EXPECT_GT(broken, 500);
 }
 }  // namespace
 
