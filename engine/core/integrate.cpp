@@ -1,6 +1,7 @@
 #include "engine/core/integrate.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <type_traits>
 
@@ -107,7 +108,7 @@ inline Vec3 omega_of(const Quat& q, const Vec3& L, const ClumpType& t) {
 // splitting x(h) y(h) z(dt) y(h) x(h), h = dt / 2), renormalised, and omega there; the world
 // momentum is replaced by omega. (ix, iy, iz): the inverse principal inertias, per lane.
 template <class T>
-inline void rotate_clump(double h, double dt, const T& ix, const T& iy, const T& iz, T& qw, T& qx, T& qy, T& qz,
+__attribute__((always_inline)) inline void rotate_clump(double h, double dt, const T& ix, const T& iy, const T& iz, T& qw, T& qx, T& qy, T& qz,
                          T& wx, T& wy, T& wz, bool& ok) {
   Rot<T> r{qw, qx, qy, qz, wx, wy, wz};
   const T nx = -qx, ny = -qy, nz = -qz;  // rotate_inv: the conjugate
@@ -232,18 +233,18 @@ bool first_half_clump_pair(const Model& m, State& s, size_t c) {
   return true;
 }
 
-// The first half-kick of the N general clumps c .. c + N - 1 (types t) in the N lanes of V:
+// The first half-kick of the N general clumps c[0] .. c[N - 1] (types t) in the N lanes of V:
 // kick_drift each, then their rotations side by side (one at a time if a lane is out of the
 // series' range). Returns whether the lanes' results were kept. Inlined into the functions
 // below, which compile it for their targets (it has no target of its own).
 template <class V, size_t N>
-__attribute__((always_inline)) inline bool first_half_general_lanes(const Model& m, State& s, size_t c,
+__attribute__((always_inline)) inline bool first_half_general_lanes(const Model& m, State& s, const size_t* c,
                                                                    const ClumpType* const* t) {
-  for (size_t k = 0; k < N; ++k) kick_drift(m, s, c + k, *t[k]);
+  for (size_t k = 0; k < N; ++k) kick_drift(m, s, c[k], *t[k]);
   V qw, qx, qy, qz, wx, wy, wz, ix, iy, iz;
   for (size_t k = 0; k < N; ++k) {
-    const Quat& q = s.quat[c + k];
-    const Vec3 &l = s.angmom[c + k], &i = t[k]->inv_inertia;
+    const Quat& q = s.quat[c[k]];
+    const Vec3 &l = s.angmom[c[k]], &i = t[k]->inv_inertia;
     qw[k] = q.w, qx[k] = q.x, qy[k] = q.y, qz[k] = q.z;
     wx[k] = l.x, wy[k] = l.y, wz[k] = l.z;
     ix[k] = i.x, iy[k] = i.y, iz[k] = i.z;
@@ -252,14 +253,21 @@ __attribute__((always_inline)) inline bool first_half_general_lanes(const Model&
   const double dt = m.stepping.dt;
   rotate_clump(0.5 * dt, dt, ix, iy, iz, qw, qx, qy, qz, wx, wy, wz, ok);
   if (!ok) {
-    for (size_t k = 0; k < N; ++k) rotate_one(m, s, c + k, *t[k]);
+    for (size_t k = 0; k < N; ++k) rotate_one(m, s, c[k], *t[k]);
     return false;
   }
   for (size_t k = 0; k < N; ++k) {
-    s.quat[c + k] = {qw[k], qx[k], qy[k], qz[k]};
-    s.omega[c + k] = {wx[k], wy[k], wz[k]};
+    s.quat[c[k]] = {qw[k], qx[k], qy[k], qz[k]};
+    s.omega[c[k]] = {wx[k], wy[k], wz[k]};
   }
   return true;
+}
+// c, c + 1, .. c + N - 1
+template <size_t N>
+inline std::array<size_t, N> consecutive(size_t c) {
+  std::array<size_t, N> a;
+  for (size_t k = 0; k < N; ++k) a[k] = c + k;
+  return a;
 }
 
 // Four clumps in AVX2 lanes; compiled for AVX2 alone (flatten: the templates above are inlined
@@ -272,7 +280,7 @@ __attribute__((target("avx2"), flatten)) static bool first_half_clump_quad_avx2(
     first_half_clump_pair(m, s, c + 2);
     return false;
   }
-  return first_half_general_lanes<Lanes4, 4>(m, s, c, t);
+  return first_half_general_lanes<Lanes4, 4>(m, s, consecutive<4>(c).data(), t);
 }
 
 // Eight clumps in AVX-512 lanes, the same way; nothing done unless all eight are general.
@@ -283,8 +291,21 @@ __attribute__((target(SPREADLAB_TARGET_AVX512), flatten)) static bool first_half
     t[k] = &m.types[static_cast<size_t>(s.clump_type[c + k])];
     if (!general_rotation(*t[k])) return false;
   }
-  first_half_general_lanes<Lanes8, 8>(m, s, c, t);
+  first_half_general_lanes<Lanes8, 8>(m, s, consecutive<8>(c).data(), t);
   return true;
+}
+
+// Eight general clumps c[0] .. c[7] wherever they sit, and four, in the lanes (flatten: one
+// function each, as first_half_clump_oct_avx512; with both and the others' first_half_clump in
+// one flattened function GCC left the eight lanes' rotate_clump out of line, 15 % slower).
+__attribute__((target(SPREADLAB_TARGET_AVX512), flatten)) static void first_half_general_oct_avx512(
+    const Model& m, State& s, const size_t* c, const ClumpType* const* t) {
+  first_half_general_lanes<Lanes8, 8>(m, s, c, t);
+}
+__attribute__((target("avx2"), flatten)) static void first_half_general_quad_avx2(const Model& m, State& s,
+                                                                                 const size_t* c,
+                                                                                 const ClumpType* const* t) {
+  first_half_general_lanes<Lanes4, 4>(m, s, c, t);
 }
 
 bool cpu_has_avx2() {
@@ -306,6 +327,28 @@ bool first_half_clump_quad(const Model& m, State& s, size_t c) {
 
 bool first_half_clump_oct(const Model& m, State& s, size_t c) {
   return cpu_has_avx512() && first_half_clump_oct_avx512(m, s, c);
+}
+
+bool first_half_clumps_gathered(const Model& m, State& s, size_t c0, size_t c1) {
+  if (c1 - c0 > kFirstHalfGathered || !cpu_has_avx512()) return false;
+  size_t g[kFirstHalfGathered];
+  const ClumpType* t[kFirstHalfGathered];
+  size_t n = 0;
+  for (size_t c = c0; c < c1; ++c) {
+    const ClumpType& ty = m.types[static_cast<size_t>(s.clump_type[c])];
+    if (general_rotation(ty)) {
+      g[n] = c;
+      t[n++] = &ty;
+    } else {
+      first_half_clump(m, s, c);
+    }
+  }
+  // each clump's kick and rotation read and write its own state alone: the order changes no bit
+  size_t k = 0;
+  for (; k + 8 <= n; k += 8) first_half_general_oct_avx512(m, s, g + k, t + k);
+  for (; k + 4 <= n; k += 4) first_half_general_quad_avx2(m, s, g + k, t + k);
+  for (; k < n; ++k) first_half_clump(m, s, g[k]);
+  return true;
 }
 
 // The second half-kick of clump c's momenta.

@@ -40,6 +40,13 @@ bool first_half_clump_quad(const Model& model, State& state, size_t c);
 // AVX-512 and all eight are general rotations (not isotropic); the same bits. Returns whether
 // it did them (false: nothing done, the caller takes them as quads).
 bool first_half_clump_oct(const Model& model, State& state, size_t c);
+// first_half_clump of clumps c0 .. c1 - 1 (at most kFirstHalfGathered) where the CPU has
+// AVX-512: the general rotations gathered wherever they sit, eight at a time in its lanes (then
+// four, then one), the others one at a time; the same bits (each clump's own state alone is read
+// and written). Returns false (nothing done) without AVX-512. For beds of mixed types, where
+// eight general clumps in a row are rare (the paper's powder, whose shapes include spheres).
+inline constexpr size_t kFirstHalfGathered = 64;
+bool first_half_clumps_gathered(const Model& model, State& state, size_t c0, size_t c1);
 // first_half_clump of clumps c0 .. c1 - 1 (at most 4): four, else pairs, else one at a time.
 void first_half_clumps(const Model& model, State& state, size_t c0, size_t c1);
 // first_half_clumps and spheres_clump of clumps c0 .. c1 - 1 (at most 4) when every one is a

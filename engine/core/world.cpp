@@ -153,29 +153,41 @@ void World::step() {
       moved.add(norm2(d));
       if (check_close) moved_close.add(close_move2(d, close_.offset[i]));
     };
-    for (size_t p = p0; p < p1; ++p) {  // clumps four at a time (first_half_clump_quad)
-      size_t c0 = 4 * p, c1 = std::min(c0 + 4, nc);
-      const bool two = p + 1 < p1 && c0 + 8 <= nc;  // two quads at once (AVX-512)
-      if (two && plain_bed && first_half_plain_sphere_oct(m, s, c0)) {
-        c1 = c0 + 8;  // done: the kick and drift of eight plain spheres (first: sphere beds ask no more)
-        ++p;
-      } else if (first_half_plain_spheres(m, s, c0, c1)) {
-        // done: four or fewer
-      } else if (two && first_half_clump_oct(m, s, c0)) {
-        c1 = c0 + 8;
-        ++p;
-        spheres_clumps(m, s, c0, c1);
-      } else {
-        first_half_clumps(m, s, c0, c1);
-        spheres_clumps(m, s, c0, c1);
+    auto add_moves = [&](size_t c0, size_t c1) {  // of the spheres of clumps c0 .. c1 - 1
+      if (!check_moves) return;
+      size_t i = static_cast<size_t>(s.clump_first_sphere[c0]);
+      const size_t i1 = static_cast<size_t>(s.clump_first_sphere[c1]);
+      for (; i + 8 <= i1; i += 8)
+        if (!add_moves_oct(moved_lanes, s, i, width, close))
+          for (size_t k = i; k < i + 8; ++k) add_move(k);
+      for (; i < i1; ++i) add_move(i);
+    };
+    if (!plain_bed && cpu_has_avx512()) {  // a bed of clumps: the general ones gathered into octs
+      const size_t a1 = std::min(4 * p1, nc);
+      for (size_t a = 4 * p0; a < a1; a += kFirstHalfGathered) {
+        const size_t b = std::min(a + kFirstHalfGathered, a1);
+        first_half_clumps_gathered(m, s, a, b);
+        for (size_t c = a; c < b; c += 4) spheres_clumps(m, s, c, std::min(c + 4, b));
+        add_moves(a, b);
       }
-      if (check_moves) {
-        size_t i = static_cast<size_t>(s.clump_first_sphere[c0]);
-        const size_t i1 = static_cast<size_t>(s.clump_first_sphere[c1]);
-        for (; i + 8 <= i1; i += 8)
-          if (!add_moves_oct(moved_lanes, s, i, width, close))
-            for (size_t k = i; k < i + 8; ++k) add_move(k);
-        for (; i < i1; ++i) add_move(i);
+    } else {
+      for (size_t p = p0; p < p1; ++p) {  // clumps four at a time (first_half_clump_quad)
+        size_t c0 = 4 * p, c1 = std::min(c0 + 4, nc);
+        const bool two = p + 1 < p1 && c0 + 8 <= nc;  // two quads at once (AVX-512)
+        if (two && plain_bed && first_half_plain_sphere_oct(m, s, c0)) {
+          c1 = c0 + 8;  // done: the kick and drift of eight plain spheres (first: sphere beds ask no more)
+          ++p;
+        } else if (first_half_plain_spheres(m, s, c0, c1)) {
+          // done: four or fewer
+        } else if (two && first_half_clump_oct(m, s, c0)) {
+          c1 = c0 + 8;
+          ++p;
+          spheres_clumps(m, s, c0, c1);
+        } else {
+          first_half_clumps(m, s, c0, c1);
+          spheres_clumps(m, s, c0, c1);
+        }
+        add_moves(c0, c1);
       }
     }
     moved_lanes.merge_into(moved, moved_close);

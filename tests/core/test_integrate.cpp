@@ -303,6 +303,53 @@ TEST(Integrate, EightClumpsInAvx512LanesGetTheBitsOfOneAtATime) {
   EXPECT_EQ(octs, 2 * 200);
 }
 
+// The general clumps gathered into octs wherever they sit among spheres and isotropic clumps
+// (first_half_clumps_gathered, World::step's path for beds of mixed types): the bits of one at
+// a time, 200 steps, over a chunk of 64 clumps (its general ones in five octs, one with clump
+// 13 spinning out of the series' range, so all eight one at a time, then a quad) and a chunk of
+// the last 7 (a quad and one alone). A chunk longer than kFirstHalfGathered is declined unchanged.
+TEST(Integrate, GeneralClumpsGatheredIntoOctsGetTheBitsOfOneAtATime) {
+  if (!cpu_has_avx512()) GTEST_SKIP() << "no AVX-512 on this CPU: no eight lanes";
+  Model m = free_body_model(2e-8);
+  m.stepping.gravity = {0, 0, -9.81};
+  ClumpType dimer, tetra, ball, iso;
+  dimer.shape = make_clump_template({{{-5e-6, 0, 0}, 8e-6}, {{5e-6, 0, 0}, 8e-6}}, "dimer");
+  tetra.shape = make_clump_template(
+      {{{-5e-6, 0, 0}, 6e-6}, {{5e-6, 0, 0}, 7e-6}, {{0, 6e-6, 0}, 6e-6}, {{0, 2e-6, 5e-6}, 5e-6}}, "tetra");
+  ball.shape = make_clump_template({{{0, 0, 0}, 9e-6}}, "ball");
+  iso.shape = make_clump_template({{{0, 0, 0}, 9e-6}}, "iso");
+  iso.shape.centres[0].x = -0.0;  // isotropic, through the general (not lone) path
+  m.types = {dimer, tetra, ball, iso};
+  World w(m);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const size_t n = 71;
+  int general = 0;
+  for (size_t k = 0; k < n; ++k) {
+    const Quat q = normalized(Quat{u(rng), u(rng), u(rng), u(rng)});
+    const Vec3 v{u(rng), u(rng), u(rng)}, spin{4e4 * u(rng), 4e4 * u(rng), 4e4 * u(rng)};
+    const int type = k % 5 == 2 ? 2 : k % 7 == 3 ? 3 : static_cast<int>(k % 2);
+    general += (type < 2 && k < 64);
+    w.add_clump(type, {100e-6 * static_cast<double>(k), 0, 50e-6}, q, v, k == 13 ? Vec3{2e7, -1e7, 1e7} : spin);
+  }
+  ASSERT_EQ(general, 44);  // five octs and a quad in the first chunk
+  w.prepare();
+  const Model& md = w.model();
+  State one = w.state(), gathered = w.state();
+  auto same = [](const auto& a, const auto& b) { return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof a[0]) == 0; };
+  for (int step = 0; step < 200; ++step) {
+    for (size_t c = 0; c < n; ++c) first_half_clump(md, one, c);
+    const State before = gathered;
+    ASSERT_FALSE(first_half_clumps_gathered(md, gathered, 0, kFirstHalfGathered + 1));
+    ASSERT_TRUE(same(before.quat, gathered.quat) && same(before.vel, gathered.vel) && same(before.pos, gathered.pos));
+    ASSERT_TRUE(first_half_clumps_gathered(md, gathered, 0, 64));
+    ASSERT_TRUE(first_half_clumps_gathered(md, gathered, 64, n));
+    ASSERT_TRUE(same(one.quat, gathered.quat) && same(one.omega, gathered.omega)) << "step " << step;
+    ASSERT_TRUE(same(one.pos, gathered.pos) && same(one.vel, gathered.vel) && same(one.angmom, gathered.angmom))
+        << "step " << step;
+  }
+}
+
 // first_half_plain_spheres / second_half_plain_spheres (World::step's path for blocks of plain
 // spheres) give the bits of the general stages (first_half_clumps + spheres_clump;
 // reduce_clump + second_half_clump): spheres of two sizes with contact forces and torques of
