@@ -118,7 +118,7 @@ SPREADLAB_LANES void jkr_visco_mindlin(const PairLanesIn<V>& in, PairLanesOut<V>
   const V vn = dot(vr, n);
   const X3<V> vt = sub(vr, mul(n, vn));
   const V mstar = in.mass_i * in.mass_j / (in.mass_i + in.mass_j);
-  // JKR (kernels.h jkr_normal_inline, bonded, overlap >= 0)
+  // JKR (kernels.h jkr_normal_inline, bonded, compressed or a stretched bond that holds)
   const V inv_R = 1.0 / Rstar;
   const V s = jkr_sqrt_radius(overlap, inv_R, in.jkr_c, in.aux, ok);
   const V a = s * s;

@@ -107,9 +107,10 @@ inline Vec3 omega_of(const Quat& q, const Vec3& L, const ClumpType& t) {
 // From the orientation and world momentum (wx, wy, wz) to the new orientation after dt (the
 // splitting x(h) y(h) z(dt) y(h) x(h), h = dt / 2), renormalised, and omega there; the world
 // momentum is replaced by omega. (ix, iy, iz): the inverse principal inertias, per lane.
+// (always inlined: in the gathered octs' function GCC once left it out of line, 15 % slower)
 template <class T>
-__attribute__((always_inline)) inline void rotate_clump(double h, double dt, const T& ix, const T& iy, const T& iz, T& qw, T& qx, T& qy, T& qz,
-                         T& wx, T& wy, T& wz, bool& ok) {
+__attribute__((always_inline)) inline void rotate_clump(double h, double dt, const T& ix, const T& iy, const T& iz,
+                                                        T& qw, T& qx, T& qy, T& qz, T& wx, T& wy, T& wz, bool& ok) {
   Rot<T> r{qw, qx, qy, qz, wx, wy, wz};
   const T nx = -qx, ny = -qy, nz = -qz;  // rotate_inv: the conjugate
   rotate_parts(qw, nx, ny, nz, r.lx, r.ly, r.lz);
