@@ -69,27 +69,35 @@ struct EntryResult {
   bool act = false;
 };
 
+// Whether an entry at squared distance dist2 (m^2) of radii summing to `sum` is beyond its reach
+// (or coincident): then it acts not at all.
+inline bool beyond_reach(double dist2, double sum, double range) {
+  return (dist2 >= (sum + range) * (sum + range)) | (dist2 <= 0);
+}
+// A far entry k that holds `slot` (its contact or bond ended) gives it up. (Without a slot it
+// did not touch: its rev_slot is clear already.)
+inline void release_entry(NeighbourList& nb, uint32_t k, uint32_t slot, bool springs, RowSlotChanges& changes) {
+  if (nb.touching[k]) {  // (a bond's slot without a contact: its rev_slot is clear too)
+    nb.rev_slot[nb.rev_of[k]] = 0;
+    nb.touching[k] = 0;
+  }
+  nb.slots.of[k] = 0;
+  changes.release.push_back(slot);
+  if (springs) nb.roll[k] = {};
+}
+
 // The entry's distance test: beyond reach (or coincident), it frees its slot and is done.
 // Returns true for such a far entry; otherwise fills e for the contact.
 inline bool far_entry(const State& s, size_t i, uint32_t k, const Vec3& pi, double ri, double range, double width,
                       bool springs, NeighbourList& nb, RowSlotChanges& changes, Entry& e) {
-  PairSlots& ps = nb.slots;
   const uint32_t j = nb.j[k];
   const double rj = s.sphere_radius[j];
   Vec3 d = pi - s.sphere_pos[j];
   d.y = min_image(d.y, width);
   const double dist2 = norm2(d), sum = ri + rj;
-  const uint32_t slot = ps.of[k];  // a slot: touching or bonded
-  if (dist2 >= (sum + range) * (sum + range) || dist2 <= 0) {
-    if (slot) {  // (without a slot it did not touch: its rev_slot is clear already)
-      if (nb.touching[k]) {  // (a bond's slot without a contact: its rev_slot is clear too)
-        nb.rev_slot[nb.rev_of[k]] = 0;
-        nb.touching[k] = 0;
-      }
-      ps.of[k] = 0;
-      changes.release.push_back(slot);
-      if (springs) nb.roll[k] = {};
-    }
+  const uint32_t slot = nb.slots.of[k];  // a slot: touching or bonded
+  if (beyond_reach(dist2, sum, range)) {
+    if (slot) release_entry(nb, k, slot, springs, changes);
     return true;
   }
   e = {k, static_cast<uint32_t>(i), j, slot, d, dist2};
@@ -180,7 +188,8 @@ void pair_row(const Model& m, State& s, size_t i, double width, const RowEntries
 
 // The near entries of a block of rows, and their contacts' results.
 struct NearEntries {
-  std::vector<Entry> e;
+  std::vector<Entry> e;           // e[0 .. n): the near entries (sized for every entry of the block)
+  size_t n = 0;
   std::vector<EntryResult> r;
   std::vector<uint32_t> row_end;  // per row of the block: one past its last near entry
 };
@@ -202,7 +211,7 @@ struct NearLanes {
   const contact::PairParams* p[kMax] = {};
   contact::History h[kMax] = {};
 
-  size_t size() const { return near.e.size(); }
+  size_t size() const { return near.n; }
   double dt() const { return m.stepping.dt; }
   void group(size_t first, int lanes, int n_lanes) {
     q0 = first;

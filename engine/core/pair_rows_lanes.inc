@@ -4,7 +4,7 @@
 // whole row loop is compiled for the target, not only the law (with the law's groups alone
 // compiled per target and the distance tests and sums for the base target, both widths ran
 // 4-10 % slower than session 25's AVX2 loop: docs/performance.md, session 26). Uses
-// forces.cpp's Entry, NearEntries, far_entry, apply_entry and NearLanes.
+// forces.cpp's Entry, NearEntries, beyond_reach, release_entry, apply_entry and NearLanes.
 
 // Rows i0 .. i1 - 1 as pair_row, but the near entries' contacts kLanes<V> at a time in vector
 // lanes (the fast JKR law, kernels_lanes.h; no rolling springs): first every row's distance
@@ -17,9 +17,15 @@ __attribute__((target(SPREADLAB_ROWS_TARGET))) void pair_rows_lanes(const Model&
                                                                     NearEntries& near) {
   NeighbourList& nb = s.nb;
   const double range = m.interaction_range;
-  near.e.clear();
   near.row_end.clear();
   const uint32_t q_last = rows.end(i1 - 1);  // the block's entries are rows.begin(i0) .. q_last
+  // every entry is written to near.e[n] and n counts only the near ones: the test's outcome
+  // (~3 in 4 far in the paper's full case, no pattern) is not a branch
+  if (near.e.size() < q_last - rows.begin(i0) + 1) near.e.resize(q_last - rows.begin(i0) + 1);
+  Entry* const out = near.e.data();
+  size_t n = 0;
+  PairSlots& ps = nb.slots;
+  const contact::History* const hist = ps.hist.data();
   for (size_t i = i0; i < i1; ++i) {
     const double ri = s.sphere_radius[i];
     const Vec3 pi = s.sphere_pos[i];
@@ -29,21 +35,32 @@ __attribute__((target(SPREADLAB_ROWS_TARGET))) void pair_rows_lanes(const Model&
         __builtin_prefetch(&s.sphere_pos[ja]);
         __builtin_prefetch(&s.sphere_radius[ja]);
       }
-      Entry e;
-      if (!far_entry(s, i, rows.at(q), pi, ri, range, width, false, nb, changes, e)) {
-        near.e.push_back(e);
-        // what the lanes will read of j's clump: on the way in while the other rows are tested
-        const size_t cj = static_cast<size_t>(s.sphere_clump[e.j]);
-        __builtin_prefetch(&s.vel[cj]);
-        __builtin_prefetch(&s.omega[cj]);
-        __builtin_prefetch(&s.clump_contact[cj]);
-        __builtin_prefetch(&s.sphere_offset[e.j]);
-        if (e.slot) __builtin_prefetch(&nb.slots.hist[e.slot - 1]);
-      }
+      // far_entry's test without its branch: only the rare release (a far entry that holds a
+      // slot) is one (measured: the full case 3 % faster, the bench beds even; session 29)
+      const uint32_t k = rows.at(q), j = nb.j[k];
+      const double rj = s.sphere_radius[j];
+      Vec3 d = pi - s.sphere_pos[j];
+      d.y = min_image(d.y, width);
+      const double dist2 = norm2(d), sum = ri + rj;
+      const uint32_t slot = ps.of[k];
+      const bool far = beyond_reach(dist2, sum, range);
+      if (far & (slot != 0)) [[unlikely]] release_entry(nb, k, slot, false, changes);
+      out[n] = {k, static_cast<uint32_t>(i), j, slot, d, dist2};
+      // what the lanes will read of j's clump: on the way in while the other rows are tested (a
+      // far entry's addresses are i's own, already in the cache)
+      const size_t jn = far ? i : j;
+      const size_t cj = static_cast<size_t>(s.sphere_clump[jn]);
+      __builtin_prefetch(&s.vel[cj]);
+      __builtin_prefetch(&s.omega[cj]);
+      __builtin_prefetch(&s.clump_contact[cj]);
+      __builtin_prefetch(&s.sphere_offset[jn]);
+      __builtin_prefetch(hist + (slot && !far ? slot - 1 : 0));
+      n += !far;
     }
-    near.row_end.push_back(static_cast<uint32_t>(near.e.size()));
+    near.row_end.push_back(static_cast<uint32_t>(n));
   }
-  near.r.resize(near.e.size());
+  near.n = n;
+  near.r.resize(n);
   NearLanes<Eval> src{m, nb, s, eval, near};
   lanes::run_groups<V>(src);
   size_t q = 0;
