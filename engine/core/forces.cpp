@@ -191,7 +191,7 @@ struct NearEntries {
   std::vector<Entry> e;           // e[0 .. n): the near entries (sized for every entry of the block)
   size_t n = 0;
   std::vector<EntryResult> r;
-  std::vector<uint32_t> row_end;  // per row of the block: one past its last near entry
+  std::vector<uint32_t> row_of;   // per entry of the block: its row (pair_rows_lanes)
 };
 
 // The near entries of a block as the lanes read them (kernels_lanes.h run_groups): group(q0,

@@ -6,10 +6,12 @@
 // 4-10 % slower than session 25's AVX2 loop: docs/performance.md, session 26). Uses
 // forces.cpp's Entry, NearEntries, beyond_reach, release_entry, apply_entry and NearLanes.
 
-// Rows i0 .. i1 - 1 as pair_row, but the near entries' contacts kLanes<V> at a time in vector
-// lanes (the fast JKR law, kernels_lanes.h; no rolling springs): first every row's distance
-// tests, then the contacts (a lane the lanes do not take, by the scalar path), then every row's
-// sums and slots in entry order, so the same bits as pair_row row by row, at either width.
+// Rows i0 .. i1 - 1 (at most kPairRowBlock) as pair_row, but the near entries' contacts
+// kLanes<V> at a time in vector lanes (the fast JKR law, kernels_lanes.h; no rolling springs):
+// first the distance tests of the block's entries in one loop, then the contacts (a lane the
+// lanes do not take, by the scalar path), then every row's sums and slots in entry order, so
+// the same bits as pair_row row by row, at either width. Neither a test's outcome nor a row's
+// end is a branch (session 29: the full case 10 % faster on 1 thread, spheres-5k 11 %).
 template <class Eval>
 __attribute__((target(SPREADLAB_ROWS_TARGET))) void pair_rows_lanes(const Model& m, State& s, size_t i0, size_t i1,
                                                                     double width, const RowEntries& rows,
@@ -17,58 +19,65 @@ __attribute__((target(SPREADLAB_ROWS_TARGET))) void pair_rows_lanes(const Model&
                                                                     NearEntries& near) {
   NeighbourList& nb = s.nb;
   const double range = m.interaction_range;
-  near.row_end.clear();
-  const uint32_t q_last = rows.end(i1 - 1);  // the block's entries are rows.begin(i0) .. q_last
+  const uint32_t q_first = rows.begin(i0), q_last = rows.end(i1 - 1);  // the block's entries
+  const uint32_t count = q_last - q_first;
   // every entry is written to near.e[n] and n counts only the near ones: the test's outcome
   // (~3 in 4 far in the paper's full case, no pattern) is not a branch
-  if (near.e.size() < q_last - rows.begin(i0) + 1) near.e.resize(q_last - rows.begin(i0) + 1);
+  if (near.e.size() < count + 1) near.e.resize(count + 1);
+  // nor are the rows' ends (1.5 entries a row there): the block's entries in one loop, each
+  // entry's row from a mark at every row's start, summed (an empty row's mark falls on the
+  // next row's start, which is then passed over)
+  near.row_of.assign(count + 1, 0);
+  for (size_t i = i0; i < i1; ++i) ++near.row_of[rows.begin(i) - q_first];
+  for (uint32_t q = 0, r = static_cast<uint32_t>(i0) - 1; q < count; ++q) near.row_of[q] = r += near.row_of[q];
   Entry* const out = near.e.data();
   size_t n = 0;
   PairSlots& ps = nb.slots;
   const contact::History* const hist = ps.hist.data();
-  for (size_t i = i0; i < i1; ++i) {
+  for (uint32_t q = q_first; q < q_last; ++q) {
+    const size_t i = near.row_of[q - q_first];
     const double ri = s.sphere_radius[i];
     const Vec3 pi = s.sphere_pos[i];
-    for (uint32_t q = rows.begin(i); q < rows.end(i); ++q) {
-      if (q + kRowsAhead < q_last) {  // the partner the test reads kRowsAhead entries on
-        const uint32_t ja = nb.j[rows.at(q + kRowsAhead)];
-        __builtin_prefetch(&s.sphere_pos[ja]);
-        __builtin_prefetch(&s.sphere_radius[ja]);
-      }
-      // far_entry's test without its branch: only the rare release (a far entry that holds a
-      // slot) is one (measured: the full case 3 % faster, the bench beds even; session 29)
-      const uint32_t k = rows.at(q), j = nb.j[k];
-      const double rj = s.sphere_radius[j];
-      Vec3 d = pi - s.sphere_pos[j];
-      d.y = min_image(d.y, width);
-      const double dist2 = norm2(d), sum = ri + rj;
-      const uint32_t slot = ps.of[k];
-      const bool far = beyond_reach(dist2, sum, range);
-      if (far & (slot != 0)) [[unlikely]] release_entry(nb, k, slot, false, changes);
-      out[n] = {k, static_cast<uint32_t>(i), j, slot, d, dist2};
-      // what the lanes will read of j's clump: on the way in while the other rows are tested (a
-      // far entry's addresses are i's own, already in the cache)
-      const size_t jn = far ? i : j;
-      const size_t cj = static_cast<size_t>(s.sphere_clump[jn]);
-      __builtin_prefetch(&s.vel[cj]);
-      __builtin_prefetch(&s.omega[cj]);
-      __builtin_prefetch(&s.clump_contact[cj]);
-      __builtin_prefetch(&s.sphere_offset[jn]);
-      __builtin_prefetch(hist + (slot && !far ? slot - 1 : 0));
-      n += !far;
+    if (q + kRowsAhead < q_last) {  // the partner the test reads kRowsAhead entries on
+      const uint32_t ja = nb.j[rows.at(q + kRowsAhead)];
+      __builtin_prefetch(&s.sphere_pos[ja]);
+      __builtin_prefetch(&s.sphere_radius[ja]);
     }
-    near.row_end.push_back(static_cast<uint32_t>(n));
+    // far_entry's test without its branch: only the rare release (a far entry that holds a
+    // slot) is one (measured: the full case 3 % faster, the bench beds even; session 29)
+    const uint32_t k = rows.at(q), j = nb.j[k];
+    const double rj = s.sphere_radius[j];
+    Vec3 d = pi - s.sphere_pos[j];
+    d.y = min_image(d.y, width);
+    const double dist2 = norm2(d), sum = ri + rj;
+    const uint32_t slot = ps.of[k];
+    const bool far = beyond_reach(dist2, sum, range);
+    if (far & (slot != 0)) [[unlikely]] release_entry(nb, k, slot, false, changes);
+    out[n] = {k, static_cast<uint32_t>(i), j, slot, d, dist2};
+    // what the lanes will read of j's clump: on the way in while the other rows are tested (a
+    // far entry's addresses are i's own, already in the cache)
+    const size_t jn = far ? i : j;
+    const size_t cj = static_cast<size_t>(s.sphere_clump[jn]);
+    __builtin_prefetch(&s.vel[cj]);
+    __builtin_prefetch(&s.omega[cj]);
+    __builtin_prefetch(&s.clump_contact[cj]);
+    __builtin_prefetch(&s.sphere_offset[jn]);
+    __builtin_prefetch(hist + (slot && !far ? slot - 1 : 0));
+    n += !far;
   }
   near.n = n;
   near.r.resize(n);
   NearLanes<Eval> src{m, nb, s, eval, near};
   lanes::run_groups<V>(src);
-  size_t q = 0;
+  // each row's sums from +0 in its entries' order, in one loop over the near entries
+  Vec3 F[kPairRowBlock], T[kPairRowBlock];
+  for (size_t q = 0; q < n; ++q) {
+    const Entry& e = near.e[q];
+    apply_entry(nb, e, near.r[q], F[e.i - i0], T[e.i - i0], changes);
+  }
   for (size_t i = i0; i < i1; ++i) {
-    Vec3 Fi, Ti;
-    for (const size_t end = near.row_end[i - i0]; q < end; ++q) apply_entry(nb, near.e[q], near.r[q], Fi, Ti, changes);
-    s.sphere_force[i] = Fi;
-    s.sphere_torque[i] = Ti;
+    s.sphere_force[i] = F[i - i0];
+    s.sphere_torque[i] = T[i - i0];
   }
 }
 
