@@ -377,19 +377,13 @@ __attribute__((noinline)) void gather_spheres(const Model& m, State& s, size_t i
   const uint8_t all = marked ? (blade_moved ? kNearBlade : 0) : kNearAny;
   const uint32_t* const rev_slot = nb.rev_slot.data();
   const Vec3 *const slot_f = nb.slots.f.data(), *const slot_tj = nb.slots.tj.data();
-  for (size_t i = i0; i < i1; ++i) {
-    Vec3 F, T;
-    {  // (the sums in locals of their own: F and T go to wall_sphere by reference, which kept
-       // them in memory through this loop, each term waiting on the last one's store)
-      Vec3 f = s.sphere_force[i], t = s.sphere_torque[i];
-      for (uint32_t q = nb.rev_start[i]; q < nb.rev_start[i + 1]; ++q) {
-        if (!rev_slot[q]) continue;  // does not touch
-        const uint32_t slot = rev_slot[q] - 1;
-        f -= slot_f[slot];
-        t += slot_tj[slot];
-      }
-      F = f, T = t;
-    }
+  static thread_local std::vector<uint32_t> sphere_of;  // per transposed entry of a block: its sphere
+  // below this many transposed entries per sphere a block takes them in one loop (the paper's
+  // full case, 1.5: a sphere's loop end is a branch no predictor foresees); above, sphere by
+  // sphere with its sums in registers (the bench beds, 3.5: the one loop was 4-7 % slower
+  // there; session 29)
+  constexpr uint32_t kGatherFlatBelow = 2;
+  auto walls_and_store = [&](size_t i, Vec3 F, Vec3 T) {  // (locals: wall_sphere takes them by reference)
     const uint8_t near = static_cast<uint8_t>(all | (marked ? nb.near_walls[i] : 0));
     switch (wall_sphere(m, s, i, near, F, T, eval, scratch)) {
       case WallOwnership::Keep: break;
@@ -398,6 +392,41 @@ __attribute__((noinline)) void gather_spheres(const Model& m, State& s, size_t i
     }
     s.sphere_force[i] = F;
     s.sphere_torque[i] = T;
+  };
+  for (size_t b0 = i0; b0 < i1; b0 += kPairRowBlock) {
+    const size_t b1 = std::min(b0 + kPairRowBlock, i1);
+    const uint32_t q0 = nb.rev_start[b0], q1 = nb.rev_start[b1];
+    if (q1 - q0 >= kGatherFlatBelow * (b1 - b0)) {
+      for (size_t i = b0; i < b1; ++i) {
+        // (the sums in locals of their own: F and T go to wall_sphere by reference, which kept
+        // them in memory through this loop, each term waiting on the last one's store)
+        Vec3 f = s.sphere_force[i], t = s.sphere_torque[i];
+        for (uint32_t q = nb.rev_start[i]; q < nb.rev_start[i + 1]; ++q) {
+          if (!rev_slot[q]) continue;  // does not touch
+          const uint32_t slot = rev_slot[q] - 1;
+          f -= slot_f[slot];
+          t += slot_tj[slot];
+        }
+        walls_and_store(i, f, t);
+      }
+      continue;
+    }
+    // the block's transposed entries in one loop, as the rows' (pair_rows_lanes.inc): each
+    // entry's sphere from marks at the spheres' starts, summed; each sphere's sum in its
+    // entries' order from its rows' sum, as above
+    sphere_of.assign(q1 - q0 + 1, 0);
+    for (size_t i = b0; i < b1; ++i) ++sphere_of[nb.rev_start[i] - q0];
+    for (uint32_t q = 0, r = 0; q < q1 - q0; ++q) sphere_of[q] = r += sphere_of[q];  // 1 + the sphere's place
+    Vec3 f[kPairRowBlock], t[kPairRowBlock];
+    for (size_t i = b0; i < b1; ++i) f[i - b0] = s.sphere_force[i], t[i - b0] = s.sphere_torque[i];
+    for (uint32_t q = q0; q < q1; ++q) {
+      const uint32_t r = rev_slot[q];  // 1 + the slot where it touches, else 0
+      if (!r) continue;
+      const size_t at = sphere_of[q - q0] - 1;
+      f[at] -= slot_f[r - 1];
+      t[at] += slot_tj[r - 1];
+    }
+    for (size_t i = b0; i < b1; ++i) walls_and_store(i, f[i - b0], t[i - b0]);
   }
 }
 
