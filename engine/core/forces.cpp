@@ -186,6 +186,18 @@ void pair_row(const Model& m, State& s, size_t i, double width, const RowEntries
   s.sphere_torque[i] = Ti;
 }
 
+// The owner i of every entry q in [start[i0], start[i1]) of a CSR index (row i holds [start[i],
+// start[i + 1])): owner[q - start[i0]] (sized one longer). For loops over a block's entries
+// that should not branch at each row's end (1.5 entries a row in the paper's full case: most
+// rows' loop exits were mispredicted, session 29): a mark at each row's start, summed (an empty
+// row's mark falls on the next row's start, which is then passed over).
+inline void entry_owners(const uint32_t* start, size_t i0, size_t i1, std::vector<uint32_t>& owner) {
+  const uint32_t q0 = start[i0], count = start[i1] - q0;
+  owner.assign(count + 1, 0);
+  for (size_t i = i0; i < i1; ++i) ++owner[start[i] - q0];
+  for (uint32_t q = 0, r = static_cast<uint32_t>(i0) - 1; q < count; ++q) owner[q] = r += owner[q];
+}
+
 // The near entries of a block of rows, and their contacts' results.
 struct NearEntries {
   std::vector<Entry> e;           // e[0 .. n): the near entries (sized for every entry of the block)
@@ -377,7 +389,7 @@ __attribute__((noinline)) void gather_spheres(const Model& m, State& s, size_t i
   const uint8_t all = marked ? (blade_moved ? kNearBlade : 0) : kNearAny;
   const uint32_t* const rev_slot = nb.rev_slot.data();
   const Vec3 *const slot_f = nb.slots.f.data(), *const slot_tj = nb.slots.tj.data();
-  static thread_local std::vector<uint32_t> sphere_of;  // per transposed entry of a block: its sphere
+  static thread_local std::vector<uint32_t> sphere_of;  // per transposed entry of a block: its sphere (entry_owners)
   // below this many transposed entries per sphere a block takes them in one loop (the paper's
   // full case, 1.5: a sphere's loop end is a branch no predictor foresees); above, sphere by
   // sphere with its sums in registers (the bench beds, 3.5: the one loop was 4-7 % slower
@@ -411,18 +423,15 @@ __attribute__((noinline)) void gather_spheres(const Model& m, State& s, size_t i
       }
       continue;
     }
-    // the block's transposed entries in one loop, as the rows' (pair_rows_lanes.inc): each
-    // entry's sphere from marks at the spheres' starts, summed; each sphere's sum in its
-    // entries' order from its rows' sum, as above
-    sphere_of.assign(q1 - q0 + 1, 0);
-    for (size_t i = b0; i < b1; ++i) ++sphere_of[nb.rev_start[i] - q0];
-    for (uint32_t q = 0, r = 0; q < q1 - q0; ++q) sphere_of[q] = r += sphere_of[q];  // 1 + the sphere's place
+    // the block's transposed entries in one loop, as the rows' (pair_rows_lanes.inc); each
+    // sphere's sum in its entries' order from its rows' sum, as above
+    entry_owners(nb.rev_start.data(), b0, b1, sphere_of);
     Vec3 f[kPairRowBlock], t[kPairRowBlock];
     for (size_t i = b0; i < b1; ++i) f[i - b0] = s.sphere_force[i], t[i - b0] = s.sphere_torque[i];
     for (uint32_t q = q0; q < q1; ++q) {
       const uint32_t r = rev_slot[q];  // 1 + the slot where it touches, else 0
       if (!r) continue;
-      const size_t at = sphere_of[q - q0] - 1;
+      const size_t at = sphere_of[q - q0] - b0;
       f[at] -= slot_f[r - 1];
       t[at] += slot_tj[r - 1];
     }

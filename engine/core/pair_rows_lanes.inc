@@ -4,7 +4,8 @@
 // whole row loop is compiled for the target, not only the law (with the law's groups alone
 // compiled per target and the distance tests and sums for the base target, both widths ran
 // 4-10 % slower than session 25's AVX2 loop: docs/performance.md, session 26). Uses
-// forces.cpp's Entry, NearEntries, beyond_reach, release_entry, apply_entry and NearLanes.
+// forces.cpp's Entry, NearEntries, entry_owners, beyond_reach, release_entry, apply_entry and
+// NearLanes.
 
 // Rows i0 .. i1 - 1 (at most kPairRowBlock) as pair_row, but the near entries' contacts
 // kLanes<V> at a time in vector lanes (the fast JKR law, kernels_lanes.h; no rolling springs):
@@ -23,13 +24,9 @@ __attribute__((target(SPREADLAB_ROWS_TARGET))) void pair_rows_lanes(const Model&
   const uint32_t count = q_last - q_first;
   // every entry is written to near.e[n] and n counts only the near ones: the test's outcome
   // (~3 in 4 far in the paper's full case, no pattern) is not a branch
-  if (near.e.size() < count + 1) near.e.resize(count + 1);
-  // nor are the rows' ends (1.5 entries a row there): the block's entries in one loop, each
-  // entry's row from a mark at every row's start, summed (an empty row's mark falls on the
-  // next row's start, which is then passed over)
-  near.row_of.assign(count + 1, 0);
-  for (size_t i = i0; i < i1; ++i) ++near.row_of[rows.begin(i) - q_first];
-  for (uint32_t q = 0, r = static_cast<uint32_t>(i0) - 1; q < count; ++q) near.row_of[q] = r += near.row_of[q];
+  if (near.e.size() < count) near.e.resize(count);
+  // nor are the rows' ends: the block's entries in one loop, each with its row (entry_owners)
+  entry_owners(rows.start, i0, i1, near.row_of);
   Entry* const out = near.e.data();
   size_t n = 0;
   PairSlots& ps = nb.slots;
