@@ -73,7 +73,9 @@ struct Stepping {
   // Tune the skin as the run goes, by the measured cost per step, within [skin / 8, 4 skin]
   // (engine/core/skin_tuner.h): the same bits either way; false = `skin` throughout.
   bool skin_tune = false;
-  double max_speed = 8.0;    // m/s, a clump faster than this is a blow-up (default 100 U)
+  // m/s (default 100 U): a clump faster than this for kOverSpeedSteps steps in a row, or
+  // kHardSpeedFactor times faster at once, is a blow-up (check_state)
+  double max_speed = 8.0;
   // World::step runs systems with fewer spheres on one thread (a barrier then costs more than
   // the work); results are the same either way. 0 = always use the OpenMP threads.
   int parallel_min_spheres = 2048;

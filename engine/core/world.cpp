@@ -241,7 +241,8 @@ void World::step() {
   s.time += m.stepping.dt;
   ++s.step;
   if (m.stepping.skin_tune) skin_tuner_.add_step(loop_clock() - t_step);
-  if (bad >= 0) check_state(m, s);  // throws BlowUpError naming the clump
+  steps_over_ = bad >= 0 ? steps_over_ + 1 : 0;
+  if (bad >= 0) check_state(m, s, steps_over_);  // throws BlowUpError naming the clump where it is one
 }
 
 void size_rolling_springs(const Model& m, State& s) {
@@ -302,25 +303,30 @@ void move_geometry(const Model& m, State& s) {
   }
 }
 
-void check_state(const Model& m, const State& s) {
-  const double vmax2 = m.stepping.max_speed * m.stepping.max_speed;
+void check_state(const Model& m, const State& s, int64_t steps_over) {
+  const double vmax = m.stepping.max_speed, vhard = kHardSpeedFactor * vmax;
+  const bool lasted = steps_over >= kOverSpeedSteps;
   const size_t nc = s.n_clumps();
-  long bad = -1;
+  long bad = -1;  // the last clump that is not finite, over the hard limit, or over the limit once it has lasted
 #pragma omp parallel for schedule(static) reduction(max : bad)
   for (size_t c = 0; c < nc; ++c) {
     const double v2 = norm2(s.vel[c]);
-    if (!(v2 <= vmax2) || !std::isfinite(s.pos[c].x + s.pos[c].y + s.pos[c].z))
-      bad = std::max(bad, static_cast<long>(c));
+    const bool finite = std::isfinite(v2) && std::isfinite(s.pos[c].x + s.pos[c].y + s.pos[c].z);
+    if (!finite || !(v2 <= vhard * vhard) || (lasted && !(v2 <= vmax * vmax))) bad = std::max(bad, static_cast<long>(c));
   }
-  if (bad < 0) return;
+  if (bad < 0) return;  // an excursion over the limit that has not lasted (kOverSpeedSteps)
   const size_t c = static_cast<size_t>(bad);
-  char buf[512];
+  const double v = std::sqrt(norm2(s.vel[c]));
+  char why[128];
+  if (!(v <= vhard)) std::snprintf(why, sizeof why, "over %.3g times the limit %.4g m/s", kHardSpeedFactor, vmax);
+  else std::snprintf(why, sizeof why, "over the limit %.4g m/s for %lld steps in a row", vmax, static_cast<long long>(steps_over));
+  char buf[640];
   std::snprintf(buf, sizeof buf,
                 "blow-up at step %lld (t = %.6g s): clump %zu at (%.4g, %.4g, %.4g) m has speed "
-                "%.4g m/s (limit %.4g m/s); hint: dt = %.3g s is too large or the overlap at "
+                "%.4g m/s (%s; run.max_speed_over_U sets the limit); hint: dt = %.3g s is too large or the overlap at "
                 "insertion was too deep: lower run.dt_factor (Rayleigh time %.3g s)",
-                static_cast<long long>(s.step), s.time, c, s.pos[c].x, s.pos[c].y, s.pos[c].z,
-                std::sqrt(norm2(s.vel[c])), m.stepping.max_speed, m.stepping.dt, rayleigh_time(m));
+                static_cast<long long>(s.step), s.time, c, s.pos[c].x, s.pos[c].y, s.pos[c].z, v, why,
+                m.stepping.dt, rayleigh_time(m));
   throw BlowUpError(buf);
 }
 

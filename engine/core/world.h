@@ -29,7 +29,8 @@ class World {
 
   // One time step:
   //   apply_commands, integrate_first_half, move_geometry, update_spheres, update_neighbours,
-  //   compute_contacts, reduce_to_clumps, integrate_second_half, check_state.
+  //   compute_contacts, reduce_to_clumps, integrate_second_half, check_state (a clump over the
+  //   speed limit for kOverSpeedSteps in a row, kHardSpeedFactor over it, or not finite).
   void step();
   void run(int64_t steps);
 
@@ -73,6 +74,7 @@ class World {
   StepSplits splits_;
   CloseList close_;
   SkinTuner skin_tuner_;
+  int64_t steps_over_ = 0;  // steps in a row with a clump over the speed limit (check_state)
   struct Command {
     enum Kind { Gap, Speed } kind;
     double value;
@@ -87,7 +89,17 @@ class World {
 void size_rolling_springs(const Model& model, State& state);
 // Moves the blade by one step: x at its speed, the edge towards its target height.
 void move_geometry(const Model& model, State& state);
+// A runaway is told from an excursion by how long it lasts: a clump squeezed out from under the
+// blade snaps free at about its limit and is slowed by its next collisions within a few hundred
+// steps (the paper's full case: 8.6 m/s = 108 U for ~200 steps, back to 0.05 m/s in 3,000;
+// docs/performance.md, session 30), while a numerical blow-up grows on to NaN. So a clump over
+// Stepping::max_speed is a blow-up once some clump has been over it for this many steps in a
+// row, or at once when it is kHardSpeedFactor times over it or its state is not finite.
+inline constexpr int64_t kOverSpeedSteps = 1000;
+inline constexpr double kHardSpeedFactor = 10.0;
 // Stops the run on NaN or a runaway speed: BlowUpError naming the step, the clump and a hint.
-void check_state(const Model& model, const State& state);
+// steps_over: the steps in a row, this one included, in which some clump was over the limit
+// (World counts them; a resumed run counts from 0 again).
+void check_state(const Model& model, const State& state, int64_t steps_over = kOverSpeedSteps);
 
 }  // namespace spreadlab

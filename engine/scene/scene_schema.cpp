@@ -113,7 +113,7 @@ const std::vector<KeySpec>& schema() {
           "Verlet skin over the smallest sphere radius: the neighbour list holds the pairs within their contact range plus the skin and is rebuilt when the two largest moves since its build sum to it. Speed only: the results are the same bit for bit (tests/core/test_neighbours.cpp); larger, fewer rebuilds and longer lists; 0.4 to 1.2 were within 2 % of each other on the fast gap tier; the paper's full case was 3-5 % faster at 0.15, the demo 4 % slower at 0.2 (docs/performance.md, session 28)")),
       N(B("run.skin_tune", false,
           "tune the skin as the run goes, from run.skin_over_rmin within 1/8 to 4 times it, by the measured wall time per step of each list's life (as HOOMD-blue tunes its neighbour buffer; engine/core/skin_tuner.h): speed only, the results are the same bit for bit (tests/core/test_skin_tuner.cpp); only the list's rebuild steps depend on the timings")),
-      D("run.max_speed_over_U", 100, 2, 1e6, "a clump faster than this x U is a blow-up"),
+      D("run.max_speed_over_U", 100, 2, 1e6, "a clump faster than this x U for 1,000 steps in a row (or 10 times faster at once) is a blow-up: a clump squeezed out from under the blade may pass it briefly"),
       // --- output
       D("output.flow_window_over_t0", 0.01, 1e-4, 10, "sampling window of the mass flow through the gap, in t0 = D/U"),
       I("output.record_every", 10, 1, 1e6, "steps between recorder samples (flow crossings, profiles, wake)"),

@@ -42,12 +42,13 @@ TEST(World, DeepOverlapBlowsUpWithErrorNamingStepAndClump) {
   World w(model());
   w.add_clump(0, {0, 0, 1e-3});          // clump 0: falls freely, fine
   w.add_clump(0, {100e-6, 0, 5e-6});     // clump 1: half inside the floor
-  const std::string msg = blow_up_message(w, 100);
+  const std::string msg = blow_up_message(w, 2 * kOverSpeedSteps);
   ASSERT_FALSE(msg.empty()) << "no BlowUpError";
-  EXPECT_NE(msg.find("step 1 "), std::string::npos) << msg;
+  // shot out over the limit at the first step, and on at that speed (free flight)
+  EXPECT_NE(msg.find("step " + std::to_string(kOverSpeedSteps) + " "), std::string::npos) << msg;
   EXPECT_NE(msg.find("clump 1 "), std::string::npos) << msg;
   EXPECT_NE(msg.find("dt"), std::string::npos) << msg;
-  EXPECT_EQ(w.state().step, 1);
+  EXPECT_EQ(w.state().step, kOverSpeedSteps);
 }
 
 TEST(World, NaNVelocityBlowsUpAtTheNextStepNamingTheClump) {
@@ -63,14 +64,55 @@ TEST(World, NaNVelocityBlowsUpAtTheNextStepNamingTheClump) {
   EXPECT_NE(msg.find("clump 1 "), std::string::npos) << msg;
 }
 
-TEST(World, ASpeedAboveTheLimitIsABlowUp) {
+// A clump over the limit is a blow-up once some clump has been over it for kOverSpeedSteps
+// steps in a row (a brief excursion, as a clump squeezed out from under the blade, is not).
+TEST(World, ASpeedAboveTheLimitForKOverSpeedStepsIsABlowUp) {
   Model m = model();
   m.stepping.max_speed = 1.0;
   World w(std::move(m));
   w.add_clump(0, {0, 0, 1e-3}, {}, {0, 0, 0.9});
   EXPECT_NO_THROW(w.run(10));
-  w.state().vel[0].x = 0.5;  // |v| = 1.03 > 1
+  w.state().vel[0].x = 0.5;  // |v| = 1.03 > 1 from the next step on (it falls faster)
+  EXPECT_NO_THROW(w.run(kOverSpeedSteps - 1));
+  const std::string msg = blow_up_message(w, 1);
+  ASSERT_FALSE(msg.empty()) << "no BlowUpError after " << kOverSpeedSteps << " steps over the limit";
+  EXPECT_NE(msg.find("step " + std::to_string(10 + kOverSpeedSteps) + " "), std::string::npos) << msg;
+  EXPECT_NE(msg.find("clump 0 "), std::string::npos) << msg;
+  EXPECT_NE(msg.find("for 1000 steps in a row"), std::string::npos) << msg;
+}
+
+// model() without gravity (speeds stay as set) and a speed limit of 1 m/s
+Model weightless_limited() {
+  Model m = model();
+  m.stepping.max_speed = 1.0;
+  m.stepping.gravity = {0, 0, 0};
+  return m;
+}
+
+TEST(World, AnExcursionOverTheLimitThatEndsIsNotABlowUp) {
+  World w(weightless_limited());
+  w.add_clump(0, {0, 0, 1e-3});
+  w.add_clump(0, {200e-6, 0, 1e-3});
+  w.state().vel[0] = {1.1, 0, 0};
+  EXPECT_NO_THROW(w.run(kOverSpeedSteps - 1));  // over for one step less than it takes
+  w.state().vel[0] = {0.9, 0, 0};               // back under: the count starts again
+  EXPECT_NO_THROW(w.run(1));
+  w.state().vel[1] = {0, 1.1, 0};               // another clump over, as long again
+  EXPECT_NO_THROW(w.run(kOverSpeedSteps - 1));
   EXPECT_THROW(w.run(1), BlowUpError);
+}
+
+TEST(World, TenTimesTheLimitIsABlowUpAtOnce) {
+  World w(weightless_limited());
+  w.add_clump(0, {0, 0, 1e-3});
+  EXPECT_NO_THROW(w.run(10));
+  w.state().vel[0] = {0.99 * kHardSpeedFactor, 0, 0};
+  EXPECT_NO_THROW(w.run(1));
+  w.state().vel[0] = {1.01 * kHardSpeedFactor, 0, 0};
+  const std::string msg = blow_up_message(w, 1);
+  ASSERT_FALSE(msg.empty()) << "no BlowUpError at " << kHardSpeedFactor << " times the limit";
+  EXPECT_NE(msg.find("step 12 "), std::string::npos) << msg;
+  EXPECT_NE(msg.find("times the limit"), std::string::npos) << msg;
 }
 
 TEST(World, BladeSpeedCommandAppliesAtTheNextStep) {
