@@ -318,7 +318,8 @@ void check_state(const Model& m, const State& s, int64_t steps_over) {
   const size_t c = static_cast<size_t>(bad);
   const double v = std::sqrt(norm2(s.vel[c]));
   char why[128];
-  if (!(v <= vhard)) std::snprintf(why, sizeof why, "over %.3g times the limit %.4g m/s", kHardSpeedFactor, vmax);
+  if (!std::isfinite(v + s.pos[c].x + s.pos[c].y + s.pos[c].z)) std::snprintf(why, sizeof why, "not finite");
+  else if (!(v <= vhard)) std::snprintf(why, sizeof why, "over %.3g times the limit %.4g m/s", kHardSpeedFactor, vmax);
   else std::snprintf(why, sizeof why, "over the limit %.4g m/s for %lld steps in a row", vmax, static_cast<long long>(steps_over));
   char buf[640];
   std::snprintf(buf, sizeof buf,

@@ -62,6 +62,7 @@ TEST(World, NaNVelocityBlowsUpAtTheNextStepNamingTheClump) {
   ASSERT_FALSE(msg.empty()) << "no BlowUpError";
   EXPECT_NE(msg.find("step 11 "), std::string::npos) << msg;
   EXPECT_NE(msg.find("clump 1 "), std::string::npos) << msg;
+  EXPECT_NE(msg.find("not finite"), std::string::npos) << msg;
 }
 
 // A clump over the limit is a blow-up once some clump has been over it for kOverSpeedSteps
