@@ -86,22 +86,27 @@ inline void release_entry(NeighbourList& nb, uint32_t k, uint32_t slot, bool spr
   if (springs) nb.roll[k] = {};
 }
 
-// The entry's distance test: beyond reach (or coincident), it frees its slot and is done.
-// Returns true for such a far entry; otherwise fills e for the contact.
-inline bool far_entry(const State& s, size_t i, uint32_t k, const Vec3& pi, double ri, double range, double width,
-                      bool springs, NeighbourList& nb, RowSlotChanges& changes, Entry& e) {
+// The distance test of entry k of row i (centre pi, radius ri): fills e (its partner, the
+// minimum-image d, |d|^2 and its slot: touching or bonded) and returns whether it is beyond
+// reach (or coincident). Without a branch on the outcome (pair_rows_lanes writes every entry).
+inline bool entry_is_far(const State& s, size_t i, uint32_t k, const Vec3& pi, double ri, double range,
+                         double width, const NeighbourList& nb, Entry& e) {
   const uint32_t j = nb.j[k];
   const double rj = s.sphere_radius[j];
   Vec3 d = pi - s.sphere_pos[j];
   d.y = min_image(d.y, width);
   const double dist2 = norm2(d), sum = ri + rj;
-  const uint32_t slot = nb.slots.of[k];  // a slot: touching or bonded
-  if (beyond_reach(dist2, sum, range)) {
-    if (slot) release_entry(nb, k, slot, springs, changes);
-    return true;
-  }
-  e = {k, static_cast<uint32_t>(i), j, slot, d, dist2};
-  return false;
+  e = {k, static_cast<uint32_t>(i), j, nb.slots.of[k], d, dist2};
+  return beyond_reach(dist2, sum, range);
+}
+
+// The entry's distance test: beyond reach (or coincident), it frees its slot and is done.
+// Returns true for such a far entry; otherwise e is filled for the contact.
+inline bool far_entry(const State& s, size_t i, uint32_t k, const Vec3& pi, double ri, double range, double width,
+                      bool springs, NeighbourList& nb, RowSlotChanges& changes, Entry& e) {
+  const bool far = entry_is_far(s, i, k, pi, ri, range, width, nb, e);
+  if (far && e.slot) release_entry(nb, k, e.slot, springs, changes);
+  return far;
 }
 
 inline PairSide side_of(const State& s, size_t sphere, int clump) {

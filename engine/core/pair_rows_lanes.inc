@@ -4,7 +4,7 @@
 // whole row loop is compiled for the target, not only the law (with the law's groups alone
 // compiled per target and the distance tests and sums for the base target, both widths ran
 // 4-10 % slower than session 25's AVX2 loop: docs/performance.md, session 26). Uses
-// forces.cpp's Entry, NearEntries, entry_owners, beyond_reach, release_entry, apply_entry and
+// forces.cpp's Entry, NearEntries, entry_owners, entry_is_far, release_entry, apply_entry and
 // NearLanes.
 
 // Rows i0 .. i1 - 1 (at most kPairRowBlock) as pair_row, but the near entries' contacts
@@ -29,8 +29,7 @@ __attribute__((target(SPREADLAB_ROWS_TARGET))) void pair_rows_lanes(const Model&
   entry_owners(rows.start, i0, i1, near.row_of);
   Entry* const out = near.e.data();
   size_t n = 0;
-  PairSlots& ps = nb.slots;
-  const contact::History* const hist = ps.hist.data();
+  const contact::History* const hist = nb.slots.hist.data();
   for (uint32_t q = q_first; q < q_last; ++q) {
     const size_t i = near.row_of[q - q_first];
     const double ri = s.sphere_radius[i];
@@ -42,15 +41,10 @@ __attribute__((target(SPREADLAB_ROWS_TARGET))) void pair_rows_lanes(const Model&
     }
     // far_entry's test without its branch: only the rare release (a far entry that holds a
     // slot) is one (measured: the full case 3 % faster, the bench beds even; session 29)
-    const uint32_t k = rows.at(q), j = nb.j[k];
-    const double rj = s.sphere_radius[j];
-    Vec3 d = pi - s.sphere_pos[j];
-    d.y = min_image(d.y, width);
-    const double dist2 = norm2(d), sum = ri + rj;
-    const uint32_t slot = ps.of[k];
-    const bool far = beyond_reach(dist2, sum, range);
+    const uint32_t k = rows.at(q);
+    const bool far = entry_is_far(s, i, k, pi, ri, range, width, nb, out[n]);
+    const uint32_t j = out[n].j, slot = out[n].slot;
     if (far & (slot != 0)) [[unlikely]] release_entry(nb, k, slot, false, changes);
-    out[n] = {k, static_cast<uint32_t>(i), j, slot, d, dist2};
     // what the lanes will read of j's clump: on the way in while the other rows are tested (a
     // far entry's addresses are i's own, already in the cache)
     const size_t jn = far ? i : j;

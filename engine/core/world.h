@@ -100,6 +100,6 @@ inline constexpr double kHardSpeedFactor = 10.0;
 // Stops the run on NaN or a runaway speed: BlowUpError naming the step, the clump and a hint.
 // steps_over: the steps in a row, this one included, in which some clump was over the limit
 // (World counts them; a resumed run counts from 0 again).
-void check_state(const Model& model, const State& state, int64_t steps_over = kOverSpeedSteps);
+void check_state(const Model& model, const State& state, int64_t steps_over);
 
 }  // namespace spreadlab
