@@ -96,6 +96,11 @@ void permute_list(NeighbourList& nb, const std::vector<uint32_t>& smap) {
   nb = std::move(out);
 }
 
+// The key's top bit, above the 63 of the Morton code: set for a clump that is not a plain
+// sphere, so the plain spheres come first and the others after them, each kind along its own
+// Morton curve (why: spatial_order.h).
+constexpr uint64_t kGeneralBit = 1ull << 63;
+
 }  // namespace
 
 std::vector<uint32_t> morton_clump_order(const Model& m, const State& s, double cell) {
@@ -118,7 +123,8 @@ std::vector<uint32_t> morton_clump_order(const Model& m, const State& s, double 
       const double v = std::floor((p[a] - lo[a]) / cell);
       q[a] = static_cast<uint64_t>(std::clamp(std::isfinite(v) ? v : 0.0, 0.0, double(0x1fffff)));
     }
-    key[c] = spread3(q[0]) | spread3(q[1]) << 1 | spread3(q[2]) << 2;
+    key[c] = spread3(q[0]) | spread3(q[1]) << 1 | spread3(q[2]) << 2;  // 63 bits
+    if (!m.types[static_cast<size_t>(s.clump_type[c])].plain_sphere()) key[c] |= kGeneralBit;
   }
   std::stable_sort(order.begin(), order.end(), [&](uint32_t x, uint32_t y) { return key[x] < key[y]; });
   return order;

@@ -5,6 +5,11 @@
 // spheres that is megabytes, beyond the L2 cache, and the cost per sphere-step doubled from 5k
 // to 50k spheres (docs/performance.md). Sorting the clumps along a Morton (Z-order) curve of
 // cells of about a sphere diameter keeps a sphere's neighbours within a few hundred indices.
+// A bed of two kinds of clumps (plain spheres and multi-sphere clumps: the paper's powder has
+// both) is sorted kind first, then along the curve: the integrator takes eight clumps of one
+// kind at a time in vector lanes (integrate.h), which one curve through both kinds would leave
+// mixed. The demo on 1 thread was 4.7 % slower in one Morton order than in the settled order and
+// even with it by kind; on 2 threads 5.7 % faster either way (docs/performance.md, session 31).
 //
 // A permutation only relabels: the physics is the same, the contact history (tangential
 // springs, rolling springs, JKR bonds) and the wall-contact slots travel with their spheres, and
@@ -20,9 +25,10 @@ namespace spreadlab {
 struct Model;
 struct State;
 
-// The clumps of `s` in Morton order of their centres of mass over cells of edge `cell` (m; y
-// wrapped into the periodic width when the domain is periodic): order[new] = old. Ties (same
-// cell) keep their current order, so the order is a pure function of the state.
+// The clumps of `s`, plain spheres first, each kind in Morton order of their centres of mass
+// over cells of edge `cell` (m; y wrapped into the periodic width when the domain is
+// periodic): order[new] = old. Ties (same kind and cell) keep their current order, so the order
+// is a pure function of the state.
 std::vector<uint32_t> morton_clump_order(const Model& m, const State& s, double cell);
 
 // Relabels clumps (and their spheres, wall slots and neighbour-list entries with their history)

@@ -174,8 +174,12 @@ TEST(SpatialOrder, MortonOrderVisitsTheCellsOfACubeInZOrderAndKeepsNeighboursClo
   const std::vector<uint32_t> order = morton_clump_order(w.model(), w.state(), 1e-5);
   for (uint32_t k = 0; k < 8; ++k) EXPECT_EQ(order[k], 7 - k) << k;
 
-  // a shuffled packing: after the sort the list's partners are much closer in memory
-  auto p = test::small_packing(spec());
+  // a shuffled packing of one kind of clump: after the sort the list's partners are much closer
+  // in memory (two kinds are sorted one after the other: the next test)
+  test::PackingSpec one_kind = spec();
+  one_kind.shapes = {spec().shapes[1]};
+  one_kind.spacing = 16e-6;  // every neighbour in reach, not only those along x
+  auto p = test::small_packing(one_kind);
   p->prepare();
   const size_t n = p->state().n_clumps();
   std::vector<uint32_t> shuffle(n);
@@ -196,6 +200,32 @@ TEST(SpatialOrder, MortonOrderVisitsTheCellsOfACubeInZOrderAndKeepsNeighboursClo
               p->state().n_spheres());
   EXPECT_LT(sorted, 0.5 * shuffled);
   EXPECT_FALSE(sort_clumps_spatially(p->model(), p->state()));  // sorted already: nothing to do
+}
+
+TEST(SpatialOrder, PlainSpheresComeFirstThenTheOtherClumpsEachKindInZOrder) {
+  // at each corner of a cube of cells a plain sphere and a two-sphere clump, added in reverse Z
+  // order and the two kinds interleaved: the sort puts the eight plain spheres first, in Z order,
+  // then the eight clumps, in Z order (one curve through both would interleave them again)
+  Model m;
+  m.materials.push_back(Material{});
+  m.law = contact::make_law({"hertz", "viscoelastic_e", "mindlin", "none", {}});
+  ClumpType plain, pair;
+  plain.shape = make_clump_template({{{0, 0, 0}, 1e-6}});
+  pair.shape = make_clump_template({{{-1e-6, 0, 0}, 1e-6}, {{1e-6, 0, 0}, 1e-6}});
+  m.types = {plain, pair};
+  World w(m);
+  ASSERT_TRUE(w.model().types[0].plain_sphere());
+  ASSERT_FALSE(w.model().types[1].plain_sphere());
+  for (int k = 7; k >= 0; --k) {
+    const Vec3 corner{1e-4 * (k & 1), 1e-4 * ((k >> 1) & 1), 1e-4 * ((k >> 2) & 1)};
+    w.add_clump(1, corner + Vec3{0, 0, 3e-6});  // added first at its corner: index 2 (7 - k)
+    w.add_clump(0, corner);                       // index 2 (7 - k) + 1
+  }
+  const std::vector<uint32_t> order = morton_clump_order(w.model(), w.state(), 1e-4);
+  for (uint32_t k = 0; k < 8; ++k) {
+    EXPECT_EQ(order[k], 2 * (7 - k) + 1) << "plain sphere at corner " << k;
+    EXPECT_EQ(order[8 + k], 2 * (7 - k)) << "two-sphere clump at corner " << k;
+  }
 }
 
 TEST(SpatialOrder, BadOrderIsRefused) {
