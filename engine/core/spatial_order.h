@@ -10,6 +10,8 @@
 // kind at a time in vector lanes (integrate.h), which one curve through both kinds would leave
 // mixed. The demo on 1 thread was 4.7 % slower in one Morton order than in the settled order and
 // even with it by kind; on 2 threads 5.7 % faster either way (docs/performance.md, session 31).
+// A spreading case's clump types (one per clump, numbered in the settled order) are not
+// renumbered: the sorted clumps read them scattered (paper-lite on 1 thread +2.5 %).
 //
 // A permutation only relabels: the physics is the same, the contact history (tangential
 // springs, rolling springs, JKR bonds) and the wall-contact slots travel with their spheres, and

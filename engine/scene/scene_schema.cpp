@@ -100,7 +100,7 @@ const std::vector<KeySpec>& schema() {
       D("run.analysis_length_over_D", 200, 1, 1e5, "the analysed window: the last part of the layer, in D"),
       I("run.threads", 0, 0, 1024, "OpenMP threads (0 = all cores)"),
       B("run.spatial_order", false,
-        "relabel the clumps along a Morton curve when the spreading starts, plain spheres first, then the multi-sphere clumps (cache locality; changes only the forces' summation order, so the last bits). Session 31 (docs/performance.md): on 2 threads the demo 5.7 % faster, paper-lite's first 20,000 steps 1-3 %; on 1 thread the demo even, paper-lite ~3 % slower. Off by default: turning it on changes every default run's bits"),
+        "relabel the clumps along a Morton curve when the spreading starts, plain spheres first, then the multi-sphere clumps (cache locality; changes only the forces' summation order, so the last bits). Session 31 (docs/performance.md): on 2 threads the demo 5.7 % faster, paper-lite's first 20,000 steps 1-3 %; on 1 thread the demo even, paper-lite ~3 % slower: a spreading case has one clump type per clump, numbered in the settled order, and the sorted clumps read their types' templates scattered. Off by default: turning it on changes every default run's bits"),
       B("run.store_pair_torque", false,
         "no effect since session 23: the torque on the partner of each touching pair is kept in the pair's slot alone, with or without a rolling model (it kept a second copy per neighbour-list entry, the same bits); still read so that scenes that set it, and the caches keyed by a scene's hash, stay valid"),
       N(B("run.balance_threads", true,
