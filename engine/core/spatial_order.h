@@ -8,10 +8,9 @@
 // A bed of two kinds of clumps (plain spheres and multi-sphere clumps: the paper's powder has
 // both) is sorted kind first, then along the curve: the integrator takes eight clumps of one
 // kind at a time in vector lanes (integrate.h), which one curve through both kinds would leave
-// mixed. The demo on 1 thread was 4.7 % slower in one Morton order than in the settled order and
-// even with it by kind; on 2 threads 5.7 % faster either way (docs/performance.md, session 31).
-// A spreading case's clump types (one per clump, numbered in the settled order) are not
-// renumbered: the sorted clumps read them scattered (paper-lite on 1 thread +2.5 %).
+// mixed. A spreading case's clump types (one per clump, numbered in the settled order) are not
+// renumbered, so the sorted clumps read them scattered: what that costs on 1 thread, and what
+// the order gains on 2, is measured in docs/performance.md, session 31.
 //
 // A permutation only relabels: the physics is the same, the contact history (tangential
 // springs, rolling springs, JKR bonds) and the wall-contact slots travel with their spheres, and
